@@ -1,0 +1,30 @@
+"""lava_taichi: SPH lava flows and domes in 3-D with Taichi.
+
+Python API::
+
+    import lava_taichi as lt
+    script = lt.load_script("scenes/dam_break.py")
+    params = lt.resolve(script.PARAMETERS, {"particle_diameter": 0.1})
+    sim = lt.Simulation(script.build(params))
+    sim.run(until=params.end_time)
+    ds = sim.dataset()          # fluid particles as an xarray Dataset
+"""
+
+from .parameters import CATALOGUE, ParameterError, Params, resolve
+from .scene import Scene, load_script
+
+__all__ = ["CATALOGUE", "ParameterError", "Params", "Scene", "Simulation", "SimulationError",
+           "load_script", "resolve", "run"]
+
+
+def __getattr__(name):
+    # Taichi starts only when a simulation is used, so parameter checks stay instant.
+    if name in ("Simulation", "SimulationError"):
+        from . import simulation
+
+        return getattr(simulation, name)
+    if name == "run":
+        from .runner import run
+
+        return run
+    raise AttributeError(name)

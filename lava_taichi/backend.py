@@ -1,0 +1,29 @@
+"""The one place that starts Taichi: backend (cpu, cuda, vulkan) and floating-point precision.
+
+Taichi keeps one global runtime per process. A simulation asks for its backend and precision;
+if the running runtime differs, it is reset, which invalidates fields of earlier simulations.
+"""
+
+from __future__ import annotations
+
+import taichi as ti
+
+_ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
+_PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
+_current: tuple[str, str] | None = None
+
+
+def ensure(arch: str = "cpu", precision: str = "f64") -> None:
+    """Start (or restart) Taichi with the requested backend and default float precision."""
+    global _current
+    if _current == (arch, precision):
+        return
+    if _current is not None:
+        ti.reset()
+    ti.init(arch=_ARCHS[arch], default_fp=_PRECISIONS[precision], log_level=ti.WARN,
+            offline_cache=True)
+    _current = (arch, precision)
+
+
+def current() -> tuple[str, str] | None:
+    return _current

@@ -1,0 +1,206 @@
+"""Static solids as analytic volume maps: per-particle density, density gradient and friction terms.
+
+Each solid is seen through the half-space tables of ``halfspace``: a plane (floor, box wall)
+directly, a terrain heightfield through its local tangent plane. Where a particle reaches two or
+three mutually perpendicular planes (the edges and corners of a box), inclusion-exclusion with
+the wedge and octant tables makes the sum the integral over the union. For particle i this gives
+
+* ``psi[i]``    the kernel volume inside solids (density gets rho0 psi),
+* ``grad[i]``   its gradient (the boundary term of every DFSPH sum over rho0 V_b grad W),
+* ``friction[i]`` the tensor sum_solids G_t (I - n n^T) + G_n n n^T (dimensionless, <= 0),
+  which the implicit viscosity turns into no-slip friction.
+
+No boundary particles exist, so memory and time grow with the lava, not with the solid.
+"""
+
+
+from dataclasses import dataclass
+
+import numpy as np
+import taichi as ti
+
+from .halfspace import CORNER_SIZE, TABLE_SIZE, WEDGE_SIZE, corner_tables, tables, wedge_tables
+
+
+@dataclass(frozen=True)
+class Plane:
+    """A solid half-space: everything on the far side of ``point`` from ``normal``."""
+
+    point: tuple[float, float, float]
+    normal: tuple[float, float, float]
+
+    def __post_init__(self):
+        n = np.asarray(self.normal, dtype=float)
+        length = np.linalg.norm(n)
+        if length == 0:
+            raise ValueError("a plane needs a non-zero normal")
+        object.__setattr__(self, "normal", tuple(n / length))
+
+    def signed_distance(self, x: np.ndarray) -> np.ndarray:
+        return (np.asarray(x) - np.asarray(self.point)) @ np.asarray(self.normal)
+
+
+def floor(z: float = 0.0) -> Plane:
+    return Plane((0.0, 0.0, z), (0.0, 0.0, 1.0))
+
+
+def box_walls(x_min: float, x_max: float, y_min: float, y_max: float, z_floor: float = 0.0):
+    """Floor and four vertical walls of an open-topped box."""
+    return [
+        floor(z_floor),
+        Plane((x_min, 0.0, 0.0), (1.0, 0.0, 0.0)),
+        Plane((x_max, 0.0, 0.0), (-1.0, 0.0, 0.0)),
+        Plane((0.0, y_min, 0.0), (0.0, 1.0, 0.0)),
+        Plane((0.0, y_max, 0.0), (0.0, -1.0, 0.0)),
+    ]
+
+
+def plane_groups(planes: list[Plane]) -> tuple[list[tuple[int, int]], list[tuple[int, int, int]]]:
+    """Pairs and triples of mutually perpendicular planes; other meeting angles are refused."""
+    normals = [np.asarray(p.normal) for p in planes]
+    pairs = []
+    for a in range(len(planes)):
+        for b in range(a + 1, len(planes)):
+            cosine = float(normals[a] @ normals[b])
+            if abs(cosine) < 1e-9:
+                pairs.append((a, b))
+            elif cosine > -1 + 1e-9:
+                raise ValueError(
+                    f"solid planes {a} and {b} meet at {np.degrees(np.arccos(cosine)):.1f} degrees; "
+                    "only perpendicular walls or opposite parallel walls can be combined")
+    triples = [(a, b, c) for (a, b) in pairs for c in range(b + 1, len(planes))
+               if (a, c) in pairs and (b, c) in pairs]
+    return pairs, triples
+
+
+@ti.data_oriented
+class Boundary:
+    """Per-particle solid terms for a set of planes, recomputed each step."""
+
+    def __init__(self, planes: list[Plane], capacity: int, support_radius: float):
+        self.planes = list(planes)
+        self.support_radius = support_radius
+        pairs, triples = plane_groups(self.planes)
+        self.plane_count = len(self.planes)
+        self.pair_count = len(pairs)
+        self.triple_count = len(triples)
+        self.plane_point = ti.Vector.field(3, float, max(1, self.plane_count))
+        self.plane_normal = ti.Vector.field(3, float, max(1, self.plane_count))
+        self.pairs = ti.Vector.field(2, ti.i32, max(1, self.pair_count))
+        self.triples = ti.Vector.field(3, ti.i32, max(1, self.triple_count))
+        if self.planes:
+            self.plane_point.from_numpy(np.array([p.point for p in self.planes], dtype=np.float64))
+            self.plane_normal.from_numpy(np.array([p.normal for p in self.planes], dtype=np.float64))
+        if pairs:
+            self.pairs.from_numpy(np.array(pairs, dtype=np.int32))
+        if triples:
+            self.triples.from_numpy(np.array(triples, dtype=np.int32))
+        self.table = ti.field(float, (TABLE_SIZE, 4))
+        self.table.from_numpy(np.ascontiguousarray(tables()[:, 1:]))
+        self.wedge = ti.Vector.field(7, float, (WEDGE_SIZE, WEDGE_SIZE))
+        self.corner = ti.Vector.field(4, float, (CORNER_SIZE, CORNER_SIZE, CORNER_SIZE))
+        if pairs:
+            self.wedge.from_numpy(np.ascontiguousarray(wedge_tables()))
+        if triples:
+            self.corner.from_numpy(np.ascontiguousarray(corner_tables()))
+        self.psi = ti.field(float, capacity)
+        self.grad = ti.Vector.field(3, float, capacity)
+        self.friction = ti.Matrix.field(3, 3, float, capacity)
+        self.pushed_out = ti.field(ti.i32, ())
+
+    @ti.func
+    def lookup(self, s):
+        """(psi, d psi/ds, G_t, G_n) at signed distance s (linear interpolation)."""
+        r = self.support_radius
+        u = (ti.math.clamp(s / r, -1.0, 1.0) + 1.0) * 0.5 * (TABLE_SIZE - 1)
+        k = ti.min(ti.cast(ti.floor(u), ti.i32), TABLE_SIZE - 2)
+        a = u - k
+        psi = (1 - a) * self.table[k, 0] + a * self.table[k + 1, 0]
+        area = (1 - a) * self.table[k, 1] + a * self.table[k + 1, 1]
+        g_t = (1 - a) * self.table[k, 2] + a * self.table[k + 1, 2]
+        g_n = (1 - a) * self.table[k, 3] + a * self.table[k + 1, 3]
+        return psi, -area / r, g_t, g_n
+
+    @ti.func
+    def grid_coordinate(self, s, size):
+        """Cell index and weight of s/r on a grid of ``size`` points over [-1, 1]."""
+        u = (ti.math.clamp(s / self.support_radius, -1.0, 1.0) + 1.0) * 0.5 * (size - 1)
+        k = ti.min(ti.cast(ti.floor(u), ti.i32), size - 2)
+        return k, u - k
+
+    @ti.func
+    def wedge_lookup(self, s1, s2):
+        k1, a1 = self.grid_coordinate(s1, WEDGE_SIZE)
+        k2, a2 = self.grid_coordinate(s2, WEDGE_SIZE)
+        return ((1 - a1) * ((1 - a2) * self.wedge[k1, k2] + a2 * self.wedge[k1, k2 + 1])
+                + a1 * ((1 - a2) * self.wedge[k1 + 1, k2] + a2 * self.wedge[k1 + 1, k2 + 1]))
+
+    @ti.func
+    def corner_lookup(self, s1, s2, s3):
+        k1, a1 = self.grid_coordinate(s1, CORNER_SIZE)
+        k2, a2 = self.grid_coordinate(s2, CORNER_SIZE)
+        k3, a3 = self.grid_coordinate(s3, CORNER_SIZE)
+        value = ti.Vector.zero(float, 4)
+        for c in ti.static(ti.grouped(ti.ndrange(2, 2, 2))):
+            weight = ((a1 if c[0] else 1 - a1) * (a2 if c[1] else 1 - a2)
+                      * (a3 if c[2] else 1 - a3))
+            value += weight * self.corner[k1 + c[0], k2 + c[1], k3 + c[2]]
+        return value
+
+    @ti.func
+    def distance(self, x, p):
+        return (x - self.plane_point[p]).dot(self.plane_normal[p])
+
+    @ti.kernel
+    def compute(self, x: ti.template(), n: ti.i32):
+        r = self.support_radius
+        for i in range(n):
+            psi = 0.0
+            grad = ti.Vector([0.0, 0.0, 0.0])
+            friction = ti.Matrix.zero(float, 3, 3)
+            for p in range(self.plane_count):
+                normal = self.plane_normal[p]
+                s = self.distance(x[i], p)
+                if s < r:
+                    v, slope, g_t, g_n = self.lookup(s)
+                    psi += v
+                    grad += slope * normal
+                    nn = normal.outer_product(normal)
+                    friction += g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn
+            for e in range(self.pair_count):
+                a, b = self.pairs[e][0], self.pairs[e][1]
+                s1, s2 = self.distance(x[i], a), self.distance(x[i], b)
+                if s1 < r and s2 < r:
+                    n1, n2 = self.plane_normal[a], self.plane_normal[b]
+                    t = n1.cross(n2)
+                    w = self.wedge_lookup(s1, s2)
+                    psi -= w[0]
+                    grad -= (w[1] * n1 + w[2] * n2) / r
+                    friction -= (w[3] * n1.outer_product(n1) + w[4] * n2.outer_product(n2)
+                                 + w[5] * (n1.outer_product(n2) + n2.outer_product(n1))
+                                 + w[6] * t.outer_product(t))
+            for e in range(self.triple_count):
+                a, b, c = self.triples[e][0], self.triples[e][1], self.triples[e][2]
+                s1, s2, s3 = self.distance(x[i], a), self.distance(x[i], b), self.distance(x[i], c)
+                if s1 < r and s2 < r and s3 < r:
+                    v = self.corner_lookup(s1, s2, s3)
+                    psi += v[0]
+                    grad += (v[1] * self.plane_normal[a] + v[2] * self.plane_normal[b]
+                             + v[3] * self.plane_normal[c]) / r
+            self.psi[i] = psi
+            self.grad[i] = grad
+            self.friction[i] = friction
+
+    @ti.kernel
+    def push_out(self, x: ti.template(), v: ti.template(), n: ti.i32):
+        """Return any particle centre that ended inside a solid to its surface (counted)."""
+        for i in range(n):
+            for p in range(self.plane_count):
+                normal = self.plane_normal[p]
+                s = (x[i] - self.plane_point[p]).dot(normal)
+                if s < 0.0:
+                    x[i] -= s * normal
+                    vn = v[i].dot(normal)
+                    if vn < 0.0:
+                        v[i] -= vn * normal
+                    self.pushed_out[None] += 1

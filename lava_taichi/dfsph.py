@@ -1,0 +1,207 @@
+"""Divergence-free SPH (Bender & Koschier 2017): density, factors, divergence and density solvers.
+
+With m the particle mass, rho0 the rest density and psi, grad psi the solid terms (boundary.py),
+
+    rho_i  = m sum_j W_ij + rho0 psi_i                                   (self included)
+    S_i    = |m sum_j grad W_ij + rho0 grad psi_i|^2 + sum_j |m grad W_ij|^2,   beta_i = 1/S_i
+    rate_i = m sum_j (v_i - v_j) . grad W_ij + rho0 v_i . grad psi_i     (= D rho_i / Dt)
+
+Both solvers are Jacobi-style iterations on P_i = p_i / rho_i^2 (SPEC eq. 6); a correction P
+changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad psi_i)  (eq. 7).
+
+* divergence-free solver: drives rate_i -> 0, stops when mean(max(rate, 0)) dt / rho0 is below
+  ``divergence_tolerance``; it accumulates dt P (a velocity impulse) for its warm start;
+* constant-density solver: drives rho*_i = rho_i + dt rate_i -> rho0, stops when
+  mean(max(rho* - rho0, 0)) / rho0 is below ``density_tolerance``; it accumulates P, the
+  pressure that persists from step to step (hydrostatic load), for its warm start.
+
+Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
+so Python reads one flag per chunk instead of an error per iteration.
+"""
+
+
+import math
+
+import taichi as ti
+
+from .sph_kernel import W
+
+CHUNK = 4
+MIN_DENSITY_ITERATIONS = 2  # as SPLisHSPlasH: at least two corrections of the predicted density
+MIN_DIVERGENCE_ITERATIONS = 1
+# Fraction of the previous step's solution each solve starts from. The pressure of a viscous
+# flow is nearly hydrostatic and persists: a full warm start cuts the density iterations ~3x.
+WARM_START_DENSITY = 1.0
+WARM_START_DIVERGENCE = 0.5
+# A divergence is not corrected where fewer than 20 neighbours (SPLisHSPlasH's 3-D threshold for
+# support 2d) are in reach; the solid counts with the neighbours a full support would hold.
+DEFICIENT_NEIGHBOURS = 20
+FULL_SUPPORT_NEIGHBOURS = 4.0 / 3.0 * math.pi * 2.0**3
+
+
+@ti.data_oriented
+class DFSPH:
+    def __init__(self, state, grid, boundary, particle_diameter: float, density: float):
+        self.state = state
+        self.grid = grid
+        self.boundary = boundary
+        self.r = 2.0 * particle_diameter
+        self.rho0 = density
+        self.m = density * particle_diameter**3
+        self.self_density = self.m * 8.0 / (math.pi * self.r**3)
+        self.beta_floor = 1e-12 * (self.m / self.r**4) ** 2
+        capacity = state.capacity
+        self.beta = ti.field(float, capacity)
+        self.pressure = ti.field(float, capacity)
+        self.impulse = ti.field(float, capacity)
+        self.increment = ti.field(float, capacity)
+        state.register(self.pressure)
+        state.register(self.impulse)
+        self.error_sum = ti.field(ti.f64, ())
+        self.excess_sum = ti.field(ti.f64, ())
+        self.excess_max = ti.field(ti.f64, ())
+        self.active = ti.field(ti.i32, ())
+        self.iterations = ti.field(ti.i32, ())
+
+    # --- sums over neighbours ---------------------------------------------------------------
+    @ti.func
+    def density_rate(self, i):
+        x, v = ti.static(self.state.x, self.state.v)
+        xi = x[i]
+        vi = v[i]
+        rate = self.rho0 * vi.dot(self.boundary.grad[i])
+        for k in range(self.grid.count[i]):
+            j = self.grid.neighbours[i, k]
+            rate += self.m * self.grid.slope[i, k] * (vi - v[j]).dot(xi - x[j])
+        return rate
+
+    @ti.func
+    def correct_velocity(self, i, P: ti.template(), scale):
+        """v_i -= scale (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad psi_i)."""
+        x = ti.static(self.state.x)
+        xi = x[i]
+        Pi = P[i]
+        change = (self.rho0 * Pi) * self.boundary.grad[i]
+        for k in range(self.grid.count[i]):
+            j = self.grid.neighbours[i, k]
+            change += (self.m * self.grid.slope[i, k] * (Pi + P[j])) * (xi - x[j])
+        self.state.v[i] -= scale * change
+
+    # --- density and factor -----------------------------------------------------------------
+    @ti.kernel
+    def compute_density_and_factor(self, n: ti.i32):
+        x = ti.static(self.state.x)
+        self.excess_sum[None] = 0.0
+        self.excess_max[None] = 0.0
+        for i in range(n):
+            xi = x[i]
+            rho = self.self_density + self.rho0 * self.boundary.psi[i]
+            grad_sum = self.rho0 * self.boundary.grad[i]
+            square_sum = 0.0
+            for k in range(self.grid.count[i]):
+                xij = xi - x[self.grid.neighbours[i, k]]
+                rho += self.m * W(xij.norm(), self.r)
+                g = (self.m * self.grid.slope[i, k]) * xij
+                grad_sum += g
+                square_sum += g.dot(g)
+            self.state.rho[i] = rho
+            S = grad_sum.norm_sqr() + square_sum
+            self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
+            excess = ti.max(rho / self.rho0 - 1.0, 0.0)
+            self.excess_sum[None] += excess
+            ti.atomic_max(self.excess_max[None], excess)
+
+    # --- warm starts -----------------------------------------------------------------------
+    @ti.kernel
+    def _warm_start(self, n: ti.i32, dt: float, P: ti.template(), density: ti.i32):
+        """Start from half the previous solution, only where the fluid is about to compress.
+
+        As SPLisHSPlasH's DFSPH: particles predicted to expand start from zero, so a warm start
+        never pushes apart a free surface or an expanding region.
+        """
+        for i in range(n):
+            rate = self.density_rate(i)
+            compressing = rate > 0.0
+            if density:
+                compressing = self.state.rho[i] + dt * rate > self.rho0
+            elif self.deficient(i):
+                compressing = False
+            fraction = WARM_START_DENSITY if density else WARM_START_DIVERGENCE
+            self.increment[i] = fraction * P[i] if compressing else 0.0
+        for i in range(n):
+            P[i] = self.increment[i]
+            self.correct_velocity(i, P, dt if density else 1.0)
+
+    @ti.func
+    def deficient(self, i):
+        """Too few neighbours (solid volume counted) for a meaningful divergence (free surface)."""
+        count = self.grid.count[i] + self.boundary.psi[i] * FULL_SUPPORT_NEIGHBOURS
+        return count < DEFICIENT_NEIGHBOURS
+
+    # --- divergence-free solver -------------------------------------------------------------
+    @ti.kernel
+    def _divergence_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32):
+        for _ in ti.static(range(CHUNK)):
+            self.error_sum[None] = 0.0
+            for i in range(n):
+                if self.active[None]:
+                    rate = ti.max(self.density_rate(i), 0.0)
+                    if self.deficient(i):
+                        rate = 0.0
+                    self.increment[i] = rate * self.beta[i]
+                    self.error_sum[None] += rate
+            if self.active[None]:
+                done = self.error_sum[None] * dt <= tolerance_sum
+                if (done and self.iterations[None] >= MIN_DIVERGENCE_ITERATIONS) or \
+                        self.iterations[None] >= max_iterations:
+                    self.active[None] = 0
+            for i in range(n):
+                if self.active[None]:
+                    self.correct_velocity(i, self.increment, 1.0)
+                    self.impulse[i] += self.increment[i]
+            if self.active[None]:
+                self.iterations[None] += 1
+
+    def solve_divergence(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
+        self._warm_start(n, dt, self.impulse, 0)
+        return self._iterate(self._divergence_chunk, n, dt, tolerance, max_iterations)
+
+    # --- constant-density solver ------------------------------------------------------------
+    @ti.kernel
+    def _density_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32):
+        for _ in ti.static(range(CHUNK)):
+            self.error_sum[None] = 0.0
+            for i in range(n):
+                if self.active[None]:
+                    excess = ti.max(self.state.rho[i] + dt * self.density_rate(i) - self.rho0, 0.0)
+                    self.increment[i] = excess * self.beta[i] / (dt * dt)
+                    self.error_sum[None] += excess
+            if self.active[None]:
+                done = self.error_sum[None] <= tolerance_sum
+                if (done and self.iterations[None] >= MIN_DENSITY_ITERATIONS) or \
+                        self.iterations[None] >= max_iterations:
+                    self.active[None] = 0
+            for i in range(n):
+                if self.active[None]:
+                    self.correct_velocity(i, self.increment, dt)
+                    self.pressure[i] += self.increment[i]
+            if self.active[None]:
+                self.iterations[None] += 1
+
+    def solve_density(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
+        self._warm_start(n, dt, self.pressure, 1)
+        return self._iterate(self._density_chunk, n, dt, tolerance, max_iterations)
+
+    def _iterate(self, chunk, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
+        self.active[None] = 1
+        self.iterations[None] = 0
+        tolerance_sum = tolerance * self.rho0 * max(n, 1)
+        for _ in range(max_iterations // CHUNK + 2):
+            chunk(n, dt, tolerance_sum, max_iterations)
+            if not self.active[None]:
+                break
+        return int(self.iterations[None])
+
+    def remaining_error(self, n: int) -> float:
+        """Mean relative error measured in the last iteration of the last solve."""
+        return float(self.error_sum[None]) / (self.rho0 * max(n, 1))

@@ -1,0 +1,173 @@
+"""Neighbour search: a hashed uniform grid of cell size r, a parallel counting sort, neighbour lists.
+
+Each step the particles are sorted by the hash bucket of their cell (counting sort: count,
+prefix sum, scatter), the particle state is reordered in that order so neighbours lie close in
+memory, and every particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and
+reused by every pass of the step (SPEC section 11: lists are 4-6x faster than searching cells in
+each pass), with the kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets
+grad W_ij = slope_ij x_ij without a square root. The grid is hashed (Teschner et al. 2003), so it needs no domain bounds and costs
+memory in proportion to the particle count, not to the terrain's extent. Within a bucket the
+particles keep their previous relative order, so the sort, and with it every sum over
+neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
+returns the permutation to apply); in between, lists reach particles through ``order``.
+"""
+
+
+import math
+
+import taichi as ti
+
+_BLOCK = 1024  # block length of the two-level prefix sum
+
+
+def _next_power_of_two(n: int) -> int:
+    return 1 << max(0, (int(n) - 1).bit_length())
+
+
+@ti.func
+def cell_of(x, inv_r):
+    return ti.floor(x * inv_r).cast(ti.i32)
+
+
+@ti.func
+def hash_of(cell):
+    c = cell.cast(ti.u32)
+    return (c[0] * ti.u32(73856093)) ^ (c[1] * ti.u32(19349663)) ^ (c[2] * ti.u32(83492791))
+
+
+@ti.func
+def bucket_of(h, mask):
+    return ti.cast(h & ti.u32(mask), ti.i32)
+
+
+@ti.data_oriented
+class NeighbourGrid:
+    """Hashed grid and neighbour lists for up to ``capacity`` particles."""
+
+    def __init__(self, capacity: int, support_radius: float, max_neighbours: int):
+        self.capacity = capacity
+        self.support_radius = support_radius
+        self.max_neighbours = max_neighbours
+        self.table_capacity = _next_power_of_two(max(2 * capacity, _BLOCK))
+        self.bucket_count = ti.field(ti.i32, self.table_capacity)
+        self.bucket_start = ti.field(ti.i32, self.table_capacity + 1)
+        self.block_sum = ti.field(ti.i32, self.table_capacity // _BLOCK + 1)
+        self.bucket = ti.field(ti.i32, capacity)
+        self.rank = ti.field(ti.i32, capacity)
+        self.order = ti.field(ti.i32, capacity)
+        self.cell = ti.Vector.field(3, ti.i32, capacity)
+        self.slot_cell = ti.Vector.field(3, ti.i32, capacity)  # cell of each sorted slot
+        self.neighbours = ti.field(ti.i32)
+        self.slope = ti.field(ti.f32)
+        ti.root.dense(ti.i, capacity).dense(ti.j, max_neighbours).place(self.neighbours, self.slope)
+        self.count = ti.field(ti.i32, capacity)
+        self.most_found = ti.field(ti.i32, ())
+
+    def table_size(self, n: int) -> int:
+        return min(self.table_capacity, _next_power_of_two(max(2 * n, _BLOCK)))
+
+    def sort(self, x, n: int) -> None:
+        """Fill ``order`` (new index -> old index) so that particles are grouped by bucket."""
+        size = self.table_size(n)
+        self._count(x, n, size - 1, 1.0 / self.support_radius, size)
+        self._prefix_sum(size)
+        self._scatter(n)
+        self._sort_buckets(size)
+
+    def forget_order(self, n: int) -> None:
+        """The state was permuted by ``order``: sorted slots are now particle indices."""
+        _identity(self.order, n)
+
+    def build(self, x, n: int) -> int:
+        """List the neighbours of the (already reordered) particles; return the largest count."""
+        size = self.table_size(n)
+        self._build(x, n, size - 1, self.support_radius)
+        return int(self.most_found[None])
+
+    @ti.kernel
+    def _count(self, x: ti.template(), n: ti.i32, mask: ti.i32, inv_r: ti.f64, size: ti.i32):
+        for k in range(size):
+            self.bucket_count[k] = 0
+        for i in range(n):
+            cell = cell_of(x[i], inv_r)
+            b = bucket_of(hash_of(cell), mask)
+            self.cell[i] = cell
+            self.bucket[i] = b
+            self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
+
+    @ti.kernel
+    def _prefix_sum(self, size: ti.i32):
+        blocks = (size + _BLOCK - 1) // _BLOCK
+        for b in range(blocks):
+            total = 0
+            for k in range(b * _BLOCK, ti.min((b + 1) * _BLOCK, size)):
+                c = self.bucket_count[k]
+                self.bucket_start[k] = total
+                total += c
+            self.block_sum[b] = total
+        for _ in range(1):
+            running = 0
+            for b in range(blocks):
+                s = self.block_sum[b]
+                self.block_sum[b] = running
+                running += s
+            self.bucket_start[size] = running
+        for k in range(size):
+            self.bucket_start[k] += self.block_sum[k // _BLOCK]
+
+    @ti.kernel
+    def _scatter(self, n: ti.i32):
+        for i in range(n):
+            slot = self.bucket_start[self.bucket[i]] + self.rank[i]
+            self.order[slot] = i
+            self.slot_cell[slot] = self.cell[i]
+
+    @ti.kernel
+    def _sort_buckets(self, size: ti.i32):
+        # Atomic ranks depend on thread timing; restore the previous order inside each bucket.
+        for b in range(size):
+            lo = self.bucket_start[b]
+            hi = self.bucket_start[b + 1]
+            for k in range(lo + 1, hi):
+                value = self.order[k]
+                cell = self.slot_cell[k]
+                m = k - 1
+                while m >= lo and self.order[m] > value:
+                    self.order[m + 1] = self.order[m]
+                    self.slot_cell[m + 1] = self.slot_cell[m]
+                    m -= 1
+                self.order[m + 1] = value
+                self.slot_cell[m + 1] = cell
+
+    @ti.kernel
+    def _build(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64):
+        self.most_found[None] = 0
+        inv_r = 1.0 / r
+        r2 = r * r
+        slope_scale = 48.0 / (math.pi * r**5)
+        for i in range(n):
+            xi = x[i]
+            home = cell_of(xi, inv_r)
+            found = 0
+            for offset in ti.static(ti.grouped(ti.ndrange((-1, 2), (-1, 2), (-1, 2)))):
+                cell = home + offset
+                b = bucket_of(hash_of(cell), mask)
+                for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
+                    j = self.order[k]
+                    d2 = (xi - x[j]).norm_sqr()
+                    # the cell tells this cell's particles from others sharing the bucket
+                    if d2 < r2 and j != i and all(self.slot_cell[k] == cell):
+                        if found < self.max_neighbours:
+                            q = ti.sqrt(d2) * inv_r
+                            slope = 3.0 * q - 2.0 if q <= 0.5 else -(1.0 - q) ** 2 / q
+                            self.neighbours[i, found] = j
+                            self.slope[i, found] = ti.cast(slope_scale * slope, ti.f32)
+                        found += 1
+            self.count[i] = ti.min(found, self.max_neighbours)
+            ti.atomic_max(self.most_found[None], found)
+
+
+@ti.kernel
+def _identity(order: ti.template(), n: ti.i32):
+    for k in range(n):
+        order[k] = k

@@ -1,0 +1,255 @@
+"""Every parameter of lava_taichi, declared once: name (as in the paper), SI unit, default, range, meaning.
+
+The same declaration drives ``--set NAME=VALUE`` parsing, the validation error, ``params.json`` and
+the README's parameter table (``python -m lava_taichi.parameters`` prints it). A scene chooses which
+parameters it uses and may change their defaults; the solver parameters belong to every scene.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Iterable, Mapping
+
+
+class ParameterError(ValueError):
+    """A parameter name is unknown or its value is outside the allowed range."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    unit: str
+    default: Any
+    doc: str
+    group: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple[str, ...] | None = None
+    kind: type = float
+
+    def allowed(self) -> str:
+        """The allowed values, as the error message and the README show them."""
+        if self.choices is not None:
+            return "one of " + ", ".join(self.choices)
+        if self.kind is bool:
+            return "true or false"
+        low = "-inf" if self.low is None else _number(self.low)
+        high = "inf" if self.high is None else _number(self.high)
+        left = "(" if self.low_open or self.low is None else "["
+        right = ")" if self.high_open or self.high is None else "]"
+        text = f"{left}{low}, {high}{right}"
+        return f"{text} {self.unit}" if self.unit else text
+
+    def parse(self, text: str) -> Any:
+        """Convert command-line text to a value of this parameter's kind (then validate it)."""
+        try:
+            if self.kind is bool:
+                lowered = text.strip().lower()
+                if lowered not in ("true", "false", "1", "0", "yes", "no"):
+                    raise ValueError(text)
+                value: Any = lowered in ("true", "1", "yes")
+            elif self.kind is int:
+                number = float(text)
+                if number != int(number):
+                    raise ValueError(text)
+                value = int(number)
+            elif self.kind is float:
+                value = float(text)
+            else:
+                value = text
+        except ValueError:
+            raise self._error(text) from None
+        return self.validate(value)
+
+    def validate(self, value: Any) -> Any:
+        if self.choices is not None:
+            if value not in self.choices:
+                raise self._error(value)
+            return value
+        if self.kind is bool:
+            if not isinstance(value, bool):
+                raise self._error(value)
+            return value
+        if self.kind is str:
+            if not isinstance(value, str):
+                raise self._error(value)
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self._error(value)
+        if self.kind is int and value != int(value):
+            raise self._error(value)
+        value = self.kind(value)
+        if not math.isfinite(value):
+            raise self._error(value)
+        if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
+            raise self._error(value)
+        if self.high is not None and (value > self.high or (self.high_open and value == self.high)):
+            raise self._error(value)
+        return value
+
+    def _error(self, value: Any) -> ParameterError:
+        unit = f" {self.unit}" if self.unit and self.choices is None else ""
+        return ParameterError(
+            f"{self.name} = {value!r}{unit} is not allowed: {self.name} must be {self.allowed()} "
+            f"({self.doc})"
+        )
+
+
+def _number(x: float) -> str:
+    return f"{x:g}"
+
+
+def _p(name, unit, default, doc, group, **kw) -> Parameter:
+    return Parameter(name, unit, default, doc, group, **kw)
+
+
+_DECLARATIONS = [
+    # --- material ---------------------------------------------------------------------------
+    _p("density", "kg m^-3", 2600.0, "rest density of the lava", "material", low=0, low_open=True),
+    _p("viscosity", "Pa s", 1e3, "dynamic viscosity of the lava (mu*, the reference value in the "
+       "age and crystal laws)", "material", low=0.0, high=1e13),
+    _p("boundary_viscosity", "Pa s", 1e12, "dynamic viscosity with which solids enter the "
+       "implicit viscosity system (no-slip by viscous friction; 0 = free slip)", "material",
+       low=0.0, high=1e15),
+    _p("gravity", "m s^-2", 9.81, "magnitude of gravity, acting along -z", "material", low=0.0),
+    # --- discretization and solver ------------------------------------------------------------
+    _p("particle_diameter", "m", 0.05, "particle diameter d: rest volume d^3, kernel support 2d",
+       "solver", low=0.0, low_open=True),
+    _p("particle_lattice", "", "bcc", "lattice on which fluid is sampled: bcc (body-centred "
+       "cubic, isotropic shear response) or cubic", "solver", choices=("bcc", "cubic"), kind=str),
+    _p("max_time_step", "s", 0.01, "upper bound on the time step", "solver", low=0.0,
+       low_open=True),
+    _p("min_time_step", "s", 1e-7, "smallest time step allowed; needing less stops the run as "
+       "unstable", "solver", low=0.0, low_open=True),
+    _p("cfl_number", "", 0.1, "CFL number: dt <= cfl_number * support radius / max speed",
+       "solver", low=0.0, high=1.0, low_open=True),
+    _p("density_tolerance", "", 1e-4, "constant-density solver: mean relative density error "
+       "to reach (1e-4 = 0.01 %)", "solver", low=0.0, high=0.1, low_open=True),
+    _p("divergence_tolerance", "", 1e-3, "divergence-free solver: mean relative density change "
+       "per step to reach (1e-3 = 0.1 %)", "solver", low=0.0, high=0.1, low_open=True),
+    _p("max_density_iterations", "", 100, "iteration cap of the constant-density solver",
+       "solver", low=1, high=10000, kind=int),
+    _p("max_divergence_iterations", "", 100, "iteration cap of the divergence-free solver",
+       "solver", low=1, high=10000, kind=int),
+    _p("viscosity_tolerance", "", 1e-2, "implicit viscosity: relative residual |r|/|b| of the "
+       "conjugate-gradient solve", "solver", low=0.0, high=1.0, low_open=True),
+    _p("max_viscosity_iterations", "", 100, "iteration cap of the viscosity solve", "solver",
+       low=1, high=10000, kind=int),
+    _p("max_neighbours", "", 64, "capacity of each particle's neighbour list", "solver", low=27,
+       high=1024, kind=int),
+    _p("arch", "", "cpu", "Taichi backend", "solver", choices=("cpu", "cuda", "vulkan", "gpu"),
+       kind=str),
+    _p("precision", "", "f64", "floating-point precision of the particle state and solvers",
+       "solver", choices=("f32", "f64"), kind=str),
+    # --- run control --------------------------------------------------------------------------
+    _p("end_time", "s", 1.0, "simulated time at which the run stops (a snapshot is taken "
+       "exactly then)", "run", low=0.0, low_open=True),
+    _p("snapshot_interval", "s", 0.5, "simulated time between snapshots", "run", low=0.0,
+       low_open=True),
+    # --- dam break (SPEC section 6) -----------------------------------------------------------
+    _p("column_height", "m", 1.0, "height of the fluid cylinder", "dam break", low=0.0,
+       low_open=True),
+    _p("column_diameter", "m", 1.0, "diameter of the fluid cylinder", "dam break", low=0.0,
+       low_open=True),
+    _p("profile_time", "s", 2.915, "time at which the profile is compared with Huppert (1982)",
+       "dam break", low=0.0, low_open=True),
+    _p("annulus_width", "m", 0.1, "width of the annuli over which column height is measured",
+       "dam break", low=0.0, low_open=True),
+    # --- test geometries ------------------------------------------------------------------------
+    _p("box_size", "m", 0.5, "inner edge length of the square box holding a resting pool",
+       "test geometries", low=0.0, low_open=True),
+    _p("pool_depth", "m", 0.3, "depth of the resting pool", "test geometries", low=0.0,
+       low_open=True),
+]
+
+CATALOGUE: Mapping[str, Parameter] = MappingProxyType({p.name: p for p in _DECLARATIONS})
+
+SOLVER_PARAMETERS: tuple[str, ...] = tuple(
+    p.name for p in _DECLARATIONS if p.group in ("material", "solver", "run")
+)
+
+
+class Params(Mapping):
+    """Resolved, validated parameter values of one run (read-only, attribute access)."""
+
+    def __init__(self, values: Mapping[str, Any]):
+        self._values = dict(values)
+
+    def __getitem__(self, name: str) -> Any:
+        return self._values[name]
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __iter__(self):
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def with_values(self, **changes: Any) -> "Params":
+        """A copy with some values replaced (validated like any other setting)."""
+        return resolve(self._values, changes)
+
+    def as_json(self) -> dict:
+        """Every value with its unit and meaning, for params.json."""
+        return {
+            name: {"value": value, "unit": CATALOGUE[name].unit, "doc": CATALOGUE[name].doc}
+            for name, value in self._values.items()
+        }
+
+
+def resolve(scene_defaults: Mapping[str, Any], overrides: Mapping[str, Any] | None = None) -> Params:
+    """Combine the solver parameters, a scene's defaults and user overrides into validated Params.
+
+    ``scene_defaults`` names the scene's own parameters (value ``None`` keeps the catalogue
+    default) and may change solver defaults. ``overrides`` values may be text (from ``--set``)
+    or Python values. An unknown name or a value out of range raises ParameterError.
+    """
+    names = list(SOLVER_PARAMETERS) + [n for n in scene_defaults if n not in SOLVER_PARAMETERS]
+    for name in names:
+        if name not in CATALOGUE:
+            raise ParameterError(f"scene declares unknown parameter {name!r}")
+    values: dict[str, Any] = {}
+    for name in names:
+        declared = CATALOGUE[name]
+        default = scene_defaults.get(name)
+        values[name] = declared.validate(declared.default if default is None else default)
+    for name, value in (overrides or {}).items():
+        if name not in values:
+            known = ", ".join(sorted(values))
+            raise ParameterError(f"unknown parameter {name!r}; this scene takes: {known}")
+        declared = CATALOGUE[name]
+        values[name] = declared.parse(value) if isinstance(value, str) else declared.validate(value)
+    return Params(values)
+
+
+def parse_assignments(items: Iterable[str]) -> dict[str, str]:
+    """Split ``NAME=VALUE`` strings from the command line."""
+    result = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
+        result[name.strip()] = value.strip()
+    return result
+
+
+def markdown_table() -> str:
+    """The parameter table of the README."""
+    lines = ["| parameter | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+    for p in _DECLARATIONS:
+        default = p.default if not isinstance(p.default, float) else _number(p.default)
+        lines.append(f"| `{p.name}` | {p.unit or '–'} | {default} | {p.allowed()} | {p.doc} |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(markdown_table())

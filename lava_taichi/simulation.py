@@ -1,0 +1,185 @@
+"""The simulation: Taichi fields for exactly what a scene uses, advanced one step at a time.
+
+One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 2018):
+
+1. sort particles by cell, reorder them, build neighbour lists (neighbours.py);
+2. solid terms, density and DFSPH factors (boundary.py, dfsph.py);
+3. time step from the CFL condition dt <= cfl_number r / max|v|, capped by max_time_step;
+4. divergence-free solve;
+5. gravity, then the constant-density solve (paper eq. 6);
+6. the implicit viscosity solve on the pressure-corrected velocity (eq. 7-8, as the paper:
+   viscosity acts after the pressure balances gravity, so wall friction never damps the
+   gravity increment and the viscous step smooths what the pressure iteration leaves);
+7. advection x += dt v (eq. 9).
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from . import backend
+from .boundary import Boundary
+from .dfsph import DFSPH
+from .motion import Motion
+from .neighbours import NeighbourGrid
+from .profiling import PhaseTimer
+from .scene import Scene
+from .state import ParticleState
+from .viscosity import ImplicitViscosity
+
+
+# Steps between reorderings of the particle state by cell (memory locality; SPEC section 11).
+REORDER_INTERVAL = 16
+
+
+class SimulationError(RuntimeError):
+    """The run cannot continue (instability, overflow); the message names step and particle."""
+
+
+@dataclass
+class StepRecord:
+    time: float
+    dt: float
+    particles: int
+    max_speed: float
+    kinetic_energy: float
+    density_error_mean: float
+    density_error_max: float
+    divergence_iterations: int
+    viscosity_iterations: int
+    density_iterations: int
+    wall_time: float
+
+
+class Simulation:
+    """Advance a Scene in time: ``step()``, ``run(until)``, ``dataset()``."""
+
+    def __init__(self, scene: Scene):
+        p = scene.params
+        backend.ensure(p.arch, p.precision)
+        self.scene = scene
+        self.params = p
+        self.support_radius = 2.0 * p.particle_diameter
+        capacity = scene.capacity or len(scene.positions)
+        self.state = ParticleState(capacity)
+        self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
+        self.boundary = Boundary(scene.planes, capacity, self.support_radius)
+        self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
+        self.viscosity = None
+        if p.viscosity > 0 or p.boundary_viscosity > 0:
+            self.viscosity = ImplicitViscosity(self.state, self.grid, self.boundary,
+                                               p.particle_diameter, p.density, p.boundary_viscosity)
+        self.motion = Motion(self.state, p.gravity, self.pressure.m)
+        self.state.add(scene.positions, scene.velocities, p.viscosity)
+        self.time = 0.0
+        self.steps = 0
+        self.records: list[StepRecord] = []
+        self.timer = PhaseTimer()
+        self._max_speed = self.motion.measure(self.state.n)[0]
+
+    @property
+    def particle_count(self) -> int:
+        return self.state.n
+
+    def time_step(self, limit: float | None = None) -> float:
+        p = self.params
+        dt = p.max_time_step
+        if self._max_speed > 0:
+            dt = min(dt, p.cfl_number * self.support_radius / self._max_speed)
+        if dt < p.min_time_step:
+            raise SimulationError(
+                f"step {self.steps}, t = {self.time:.6g} s: the CFL condition asks for dt = "
+                f"{dt:.3g} s < min_time_step = {p.min_time_step:g} s (max speed "
+                f"{self._max_speed:.3g} m/s, particle id {self._fastest_id()}); the flow is unstable")
+        if limit is not None and limit < dt:
+            dt = limit
+        elif limit is not None and limit < 2 * dt:
+            dt = 0.5 * limit  # two even steps instead of a full one and a sliver
+        return dt
+
+    def step(self, limit: float | None = None) -> StepRecord:
+        """Advance one time step (at most ``limit`` seconds)."""
+        p = self.params
+        started = wallclock.perf_counter()
+        n = self.state.n
+        dt = self.time_step(limit)
+        with self.timer("neighbours"):
+            self.grid.sort(self.state.x, n)
+            if self.steps % REORDER_INTERVAL == 0:
+                self.state.permute(self.grid.order)
+                self.grid.forget_order(n)
+            most = self.grid.build(self.state.x, n)
+        if most > p.max_neighbours:
+            raise SimulationError(
+                f"step {self.steps}: a particle has {most} neighbours, more than max_neighbours = "
+                f"{p.max_neighbours}; raise it with --set max_neighbours=...")
+        with self.timer("density and factors"):
+            self.boundary.compute(self.state.x, n)
+            self.pressure.compute_density_and_factor(n)
+        excess_mean = float(self.pressure.excess_sum[None]) / max(n, 1)
+        excess_max = float(self.pressure.excess_max[None])
+        with self.timer("divergence solve"):
+            div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
+                                                    p.max_divergence_iterations)
+        self.motion.add_gravity(n, dt)
+        with self.timer("density solve"):
+            dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
+                                                  p.max_density_iterations)
+        with self.timer("viscosity solve"):
+            visc_it = 0
+            if self.viscosity is not None:
+                visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
+                                               p.max_viscosity_iterations)
+        with self.timer("advection"):
+            self.motion.advect(n, dt)
+            self.boundary.push_out(self.state.x, self.state.v, n)
+            max_speed, energy, fastest, bad = self.motion.measure(n)
+        self.time += dt
+        self.steps += 1
+        if bad >= 0:
+            raise SimulationError(
+                f"step {self.steps}, t = {self.time:.6g} s: particle id "
+                f"{int(self.state.id[bad])} has a non-finite position or velocity")
+        self._max_speed = max_speed
+        record = StepRecord(self.time, dt, n, max_speed, energy, excess_mean, excess_max,
+                            div_it, visc_it, dens_it, wallclock.perf_counter() - started)
+        self.records.append(record)
+        return record
+
+    def run(self, until: float, on_step=None) -> None:
+        """Step until ``time == until`` exactly (the last steps are shortened to land on it)."""
+        tolerance = 1e-9 * max(1.0, abs(until))
+        while until - self.time > tolerance:
+            record = self.step(limit=until - self.time)
+            if on_step is not None:
+                on_step(record)
+        if abs(self.time - until) <= tolerance:
+            self.time = until
+
+    def _fastest_id(self) -> int:
+        fastest = int(self.motion.fastest[None])
+        return int(self.state.id[fastest]) if fastest >= 0 else -1
+
+    # --- reading the state ------------------------------------------------------------------
+    def positions(self) -> np.ndarray:
+        return self.state.to_numpy(self.state.x)
+
+    def dataset(self) -> xr.Dataset:
+        """The fluid particles now, as an xarray Dataset (the snapshot format)."""
+        s = self.state
+        data = {
+            "position": (("particle", "axis"), s.to_numpy(s.x), {"units": "m"}),
+            "velocity": (("particle", "axis"), s.to_numpy(s.v), {"units": "m s-1"}),
+            "density": ("particle", s.to_numpy(s.rho), {"units": "kg m-3"}),
+            "viscosity": ("particle", s.to_numpy(s.mu), {"units": "Pa s"}),
+            "id": ("particle", s.to_numpy(s.id)),
+        }
+        ds = xr.Dataset(data, coords={"axis": ["x", "y", "z"]})
+        ds["time"] = xr.DataArray(self.time, attrs={"units": "s"})
+        ds.attrs.update(scene=self.scene.name, particle_diameter=self.params.particle_diameter,
+                        step=self.steps)
+        return ds

@@ -1,0 +1,185 @@
+"""Implicit variable viscosity (Weiler et al. 2018; SPEC section 3, eq. 8), solved matrix-free.
+
+Backward Euler for the viscous acceleration gives the linear system A v = b for the new
+velocities, b the velocities after gravity:
+
+    (A v)_i = v_i - dt [ sum_j M_ij (v_i - v_j) + B_i v_i ]
+    M_ij    = 10 m mu_ij / (rho_i rho_j) grad W_ij x_ij^T / (|x_ij|^2 + 0.01 r^2),
+              mu_ij = (mu_i + mu_j) / 2
+    B_i     = 10 mu_ib / (rho_i r^2) [G_t (I - n n^T) + G_n n n^T]          (solid friction)
+
+M_ij is symmetric (equal masses) and negative semi-definite, so A is symmetric positive definite
+and conjugate gradients apply, preconditioned by the inverse of A's 3x3 diagonal blocks.
+
+The solid enters with viscosity ``boundary_viscosity`` mu_b. Across the fluid-solid interface
+the pair viscosity is the harmonic mean mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the interface
+coefficient that keeps shear stress continuous across a viscosity jump (Cleary & Monaghan 1999,
+J. Comput. Phys. 148). For mu_b >> mu_i it tends to 2 mu_i: the solid is a no-slip wall whose
+friction converges as mu_b grows instead of freezing every particle within r of the wall.
+
+CG solves for the velocity change y = v_new - b (A y = b - A b), so that its relative tolerance
+measures the viscous change itself; it runs ``CHUNK`` iterations per kernel launch, its scalars
+stay on the device, and it is warm-started from the previous step's change.
+"""
+
+
+import taichi as ti
+
+CHUNK = 4
+REGULARIZATION = 0.01
+
+
+@ti.data_oriented
+class ImplicitViscosity:
+    def __init__(self, state, grid, boundary, particle_diameter: float, density: float,
+                 boundary_viscosity: float):
+        self.state = state
+        self.grid = grid
+        self.boundary = boundary
+        self.r = 2.0 * particle_diameter
+        self.m = density * particle_diameter**3
+        self.boundary_viscosity = boundary_viscosity
+        capacity = state.capacity
+        vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731
+        self.b, self.solution, self.residual, self.z, self.p, self.q = (vec() for _ in range(6))
+        self.previous_change = vec()
+        state.register(self.previous_change)
+        self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
+        self.coupling = ti.field(ti.f32)  # c_ij slope_ij of every listed pair, fixed during a solve
+        ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
+        self.scalars = ti.field(ti.f64, 6)  # rz, pq, rr, bb, alpha, beta
+        self.active = ti.field(ti.i32, ())
+        self.iterations = ti.field(ti.i32, ())
+
+    @ti.func
+    def interface_viscosity(self, mu_i):
+        mu_b = self.boundary_viscosity
+        result = 0.0
+        if mu_i + mu_b > 0.0:
+            result = 2.0 * mu_i * mu_b / (mu_i + mu_b)
+        return result
+
+    @ti.func
+    def wall_tensor(self, i):
+        rho_i = self.state.rho[i]
+        coefficient = 10.0 * self.interface_viscosity(self.state.mu[i]) / (rho_i * self.r * self.r)
+        return coefficient * self.boundary.friction[i]
+
+    @ti.func
+    def pair_tensor_scale(self, i, j, xij):
+        """Scalar c with M_ij = c grad W_ij x_ij^T (= c slope_ij x_ij x_ij^T)."""
+        mu_ij = 0.5 * (self.state.mu[i] + self.state.mu[j])
+        return 10.0 * self.m * mu_ij / (
+            self.state.rho[i] * self.state.rho[j] * (xij.norm_sqr() + REGULARIZATION * self.r**2))
+
+    @ti.func
+    def apply(self, i, u: ti.template(), dt):
+        """(A u)_i."""
+        x = ti.static(self.state.x)
+        xi = x[i]
+        ui = u[i]
+        acceleration = self.wall_tensor(i) @ ui
+        for k in range(self.grid.count[i]):
+            j = self.grid.neighbours[i, k]
+            xij = xi - x[j]
+            acceleration += (self.coupling[i, k] * (ui - u[j]).dot(xij)) * xij
+        return ui - dt * acceleration
+
+    @ti.kernel
+    def _setup(self, n: ti.i32, dt: float):
+        """Set up A y = c for the velocity change y = v_new - v, c = b - A b (= dt a_visc(b)).
+
+        Solving for the change makes the relative tolerance measure the viscous effect itself,
+        not the velocity: a uniform motion (which viscosity does not touch) is exact at once.
+        """
+        x, v = ti.static(self.state.x, self.state.v)
+        for i in range(n):
+            self.solution[i] = self.previous_change[i]
+        for k in ti.static(range(6)):
+            self.scalars[k] = 0.0
+        for i in range(n):
+            xi = x[i]
+            vi = v[i]
+            yi = self.solution[i]
+            wall = self.wall_tensor(i)
+            diagonal = wall
+            viscous_b = wall @ vi
+            viscous_y = wall @ yi
+            for k in range(self.grid.count[i]):
+                j = self.grid.neighbours[i, k]
+                xij = xi - x[j]
+                c = self.pair_tensor_scale(i, j, xij) * self.grid.slope[i, k]
+                self.coupling[i, k] = ti.cast(c, ti.f32)
+                diagonal += c * xij.outer_product(xij)
+                viscous_b += (c * (vi - v[j]).dot(xij)) * xij
+                viscous_y += (c * (yi - self.solution[j]).dot(xij)) * xij
+            self.inverse_diagonal[i] = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
+            rhs = dt * viscous_b
+            self.b[i] = rhs
+            r = rhs - (yi - dt * viscous_y)
+            z = self.inverse_diagonal[i] @ r
+            self.residual[i] = r
+            self.z[i] = z
+            self.p[i] = z
+            self.scalars[0] += r.dot(z)
+            self.scalars[2] += r.norm_sqr()
+            self.scalars[3] += rhs.norm_sqr()
+        # a floor of (1e-12 m/s)^2 per particle, so that a fluid at rest converges at once
+        self.scalars[3] = ti.max(self.scalars[3], 1e-24 * n)
+
+    @ti.kernel
+    def _chunk(self, n: ti.i32, dt: float, tolerance2: ti.f64, max_iterations: ti.i32):
+        for _ in ti.static(range(CHUNK)):
+            if self.active[None]:
+                if self.scalars[2] <= tolerance2 * self.scalars[3] or \
+                        self.iterations[None] >= max_iterations:
+                    self.active[None] = 0
+            self.scalars[1] = 0.0
+            for i in range(n):
+                if self.active[None]:
+                    q = self.apply(i, self.p, dt)
+                    self.q[i] = q
+                    self.scalars[1] += self.p[i].dot(q)
+            if self.active[None]:
+                self.scalars[4] = self.scalars[0] / self.scalars[1]
+                self.scalars[5] = self.scalars[0]
+                self.scalars[0] = 0.0
+                self.scalars[2] = 0.0
+            for i in range(n):
+                if self.active[None]:
+                    alpha = self.scalars[4]
+                    self.solution[i] += alpha * self.p[i]
+                    r = self.residual[i] - alpha * self.q[i]
+                    z = self.inverse_diagonal[i] @ r
+                    self.residual[i] = r
+                    self.z[i] = z
+                    self.scalars[0] += r.dot(z)
+                    self.scalars[2] += r.norm_sqr()
+            if self.active[None]:
+                self.scalars[5] = self.scalars[0] / self.scalars[5]
+                self.iterations[None] += 1
+            for i in range(n):
+                if self.active[None]:
+                    self.p[i] = self.z[i] + self.scalars[5] * self.p[i]
+
+    @ti.kernel
+    def _finish(self, n: ti.i32):
+        for i in range(n):
+            self.state.v[i] += self.solution[i]
+            self.previous_change[i] = self.solution[i]
+
+    def solve(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
+        """Replace the velocities v by the solution of A v_new = v; return the CG iterations."""
+        self._setup(n, dt)
+        self.active[None] = 1
+        self.iterations[None] = 0
+        for _ in range(max_iterations // CHUNK + 2):
+            self._chunk(n, dt, tolerance * tolerance, max_iterations)
+            if not self.active[None]:
+                break
+        self._finish(n)
+        return int(self.iterations[None])
+
+    def relative_residual(self) -> float:
+        bb = float(self.scalars[3])
+        return (float(self.scalars[2]) / bb) ** 0.5 if bb > 0 else 0.0

@@ -1,0 +1,40 @@
+"""Cylindrical dam break (SPEC section 6): a 1 m x 1 m cylinder of lava released on a no-slip floor.
+
+Validation against the axisymmetric viscous gravity current of Huppert (1982) at t = 2.915 s.
+Run it with ``lava-taichi run scenes/dam_break.py`` or ``python scenes/dam_break.py``.
+"""
+
+from lava_taichi import sampling
+from lava_taichi.boundary import floor
+from lava_taichi.scene import Scene
+
+PARAMETERS = {
+    "particle_diameter": 0.05,
+    "viscosity": 1e3,
+    "density": 2600.0,
+    "end_time": 2.915,
+    "snapshot_interval": 0.5,
+    "column_height": None,
+    "column_diameter": None,
+    "profile_time": None,
+    "annulus_width": None,
+}
+
+
+def build(params) -> Scene:
+    positions = sampling.cylinder(0.5 * params.column_diameter, params.column_height,
+                                  params.particle_diameter, params.particle_lattice)
+    return Scene("dam_break", params, positions, planes=[floor(0.0)])
+
+
+def report(simulation, out):
+    """Compare the final state with Huppert (1982) and write renders/ and the profile plot."""
+    from lava_taichi.dam_break_report import write_report
+
+    write_report(simulation, out)
+
+
+if __name__ == "__main__":
+    from lava_taichi.cli import run_script
+
+    run_script(__file__)
