@@ -25,6 +25,11 @@ def _run(args) -> int:
     return 0
 
 
+def _parameters(args) -> int:
+    print(parameters.markdown_table())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lava-taichi", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -35,6 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a parameter (repeatable)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=_run)
+    table = commands.add_parser("parameters", help="print every parameter with unit and range")
+    table.set_defaults(handler=_parameters)
     return parser
 
 

@@ -26,7 +26,7 @@ import taichi as ti
 
 from .sph_kernel import W
 
-CHUNK = 4
+CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
 MIN_DENSITY_ITERATIONS = 2  # as SPLisHSPlasH: at least two corrections of the predicted density
 MIN_DIVERGENCE_ITERATIONS = 1
 # Fraction of the previous step's solution each solve starts from. The pressure of a viscous

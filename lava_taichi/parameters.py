@@ -1,7 +1,7 @@
 """Every parameter of lava_taichi, declared once: name (as in the paper), SI unit, default, range, meaning.
 
 The same declaration drives ``--set NAME=VALUE`` parsing, the validation error, ``params.json`` and
-the README's parameter table (``python -m lava_taichi.parameters`` prints it). A scene chooses which
+the README's parameter table (``lava-taichi parameters`` prints it). A scene chooses which
 parameters it uses and may change their defaults; the solver parameters belong to every scene.
 """
 
@@ -249,7 +249,3 @@ def markdown_table() -> str:
         default = p.default if not isinstance(p.default, float) else _number(p.default)
         lines.append(f"| `{p.name}` | {p.unit or '–'} | {default} | {p.allowed()} | {p.doc} |")
     return "\n".join(lines)
-
-
-if __name__ == "__main__":
-    print(markdown_table())

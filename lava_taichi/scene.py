@@ -14,7 +14,7 @@ from types import ModuleType
 
 import numpy as np
 
-from .boundary import Plane
+from .solids import Plane
 from .parameters import Params
 
 

@@ -17,15 +17,15 @@ coefficient that keeps shear stress continuous across a viscosity jump (Cleary &
 J. Comput. Phys. 148). For mu_b >> mu_i it tends to 2 mu_i: the solid is a no-slip wall whose
 friction converges as mu_b grows instead of freezing every particle within r of the wall.
 
-CG solves for the velocity change y = v_new - b (A y = b - A b), so that its relative tolerance
-measures the viscous change itself; it runs ``CHUNK`` iterations per kernel launch, its scalars
-stay on the device, and it is warm-started from the previous step's change.
+CG solves for the velocity change y = v_new - b (A y = b - A b), warm-started from the previous
+step's change, and stops when |r| <= viscosity_tolerance |b| (A >= I, so the velocity error is
+below that too); it runs ``CHUNK`` iterations per kernel launch and its scalars stay on the device.
 """
 
 
 import taichi as ti
 
-CHUNK = 4
+CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
 REGULARIZATION = 0.01
 
 
@@ -87,10 +87,10 @@ class ImplicitViscosity:
 
     @ti.kernel
     def _setup(self, n: ti.i32, dt: float):
-        """Set up A y = c for the velocity change y = v_new - v, c = b - A b (= dt a_visc(b)).
+        """Set up A y = c for the velocity change y = v_new - v, c = v - A v (= dt a_visc(v)).
 
-        Solving for the change makes the relative tolerance measure the viscous effect itself,
-        not the velocity: a uniform motion (which viscosity does not touch) is exact at once.
+        The change is what the warm start carries over from the previous step; the tolerance is
+        relative to the velocity |v|, so it bounds the velocity error |A^-1 r| <= |r| at any mu.
         """
         x, v = ti.static(self.state.x, self.state.v)
         for i in range(n):
@@ -123,7 +123,7 @@ class ImplicitViscosity:
             self.p[i] = z
             self.scalars[0] += r.dot(z)
             self.scalars[2] += r.norm_sqr()
-            self.scalars[3] += rhs.norm_sqr()
+            self.scalars[3] += vi.norm_sqr()
         # a floor of (1e-12 m/s)^2 per particle, so that a fluid at rest converges at once
         self.scalars[3] = ti.max(self.scalars[3], 1e-24 * n)
 

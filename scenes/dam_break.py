@@ -5,7 +5,7 @@ Run it with ``lava-taichi run scenes/dam_break.py`` or ``python scenes/dam_break
 """
 
 from lava_taichi import sampling
-from lava_taichi.boundary import floor
+from lava_taichi.solids import floor
 from lava_taichi.scene import Scene
 
 PARAMETERS = {

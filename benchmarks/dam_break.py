@@ -1,0 +1,178 @@
+"""Dam break (SPEC section 6) at several particle sizes: cost against accuracy, and SPLisHSPlasH.
+
+    python benchmarks/dam_break.py [--diameters 0.1 0.05 0.025] [--repeats 3] [--reference]
+
+For each particle diameter d it runs lava_taichi (and, with --reference, SPLisHSPlasH 2.19 in a
+subprocess, alternating the two codes) to t = 2.915 s and records particle count, steps, wall
+time of the stepping (first step excluded: it holds Taichi's compilation, reported apart),
+time per step, time per simulated second, mean solver iterations, and the front and profile
+errors against Huppert (1982). Wall times are medians over the repeats. Writes
+benchmarks/results/dam_break.json and dam_break.png and prints the README table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import lava_taichi as lt  # noqa: E402
+from lava_taichi import huppert, sampling  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+SCENE = ROOT / "scenes" / "dam_break.py"
+REFERENCE = ROOT / "benchmarks" / "splishsplash_reference.py"
+PRELOAD = "/lib/x86_64-linux-gnu/libGLdispatch.so.0"
+
+
+def run_lava_taichi(d: float, overrides: dict) -> dict:
+    script = lt.load_script(SCENE)
+    params = lt.resolve(script.PARAMETERS, {"particle_diameter": d, **overrides})
+    simulation = lt.Simulation(script.build(params))
+    simulation.run(params.end_time)
+    records = simulation.records
+    stepping = sum(r.wall_time for r in records[1:])
+    profile = huppert.measure(simulation.positions(), simulation.time, d, params.density,
+                              params.viscosity, params.gravity, params.annulus_width)
+    return {
+        "code": "lava_taichi", "particle_diameter": d, "particles": simulation.particle_count,
+        "steps": simulation.steps, "wall_time": stepping, "first_step": records[0].wall_time,
+        "time_per_step": stepping / (len(records) - 1),
+        "time_per_simulated_second": stepping / (simulation.time - records[0].time),
+        "iterations": {name: float(np.mean([getattr(r, f"{name}_iterations") for r in records]))
+                       for name in ("divergence", "viscosity", "density")},
+        "front_error": profile.front_error, "profile_error": profile.profile_error,
+        "settings": {k: params[k] for k in ("max_time_step", "density_tolerance",
+                                             "divergence_tolerance", "viscosity_tolerance",
+                                             "boundary_viscosity", "particle_lattice")},
+    }
+
+
+def run_reference(d: float, overrides: dict) -> dict:
+    """SPLisHSPlasH on its usual cubic lattice of the same particle size and tolerances."""
+    params = lt.resolve(lt.load_script(SCENE).PARAMETERS, {"particle_diameter": d, **overrides})
+    with tempfile.TemporaryDirectory() as work:
+        lattice = Path(work) / "fluid.npy"
+        np.save(lattice, sampling.cylinder(0.5 * params.column_diameter, params.column_height,
+                                           d, "cubic"))
+        command = [sys.executable, str(REFERENCE), work, "--positions", str(lattice),
+                   "--particle-diameter", str(d), "--viscosity", str(params.viscosity),
+                   "--density", str(params.density),
+                   "--boundary-viscosity", str(params.boundary_viscosity),
+                   "--density-tolerance", str(params.density_tolerance),
+                   "--divergence-tolerance", str(params.divergence_tolerance),
+                   "--viscosity-tolerance", str(params.viscosity_tolerance),
+                   "--max-time-step", str(params.max_time_step),
+                   "--end-time", str(params.end_time)]
+        env = dict(os.environ, LD_PRELOAD=PRELOAD, OMP_NUM_THREADS=str(os.cpu_count()))
+        subprocess.run(command, check=True, env=env, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL)
+        result = json.loads((Path(work) / "result.json").read_text())
+        positions = np.load(Path(work) / "positions.npy")
+    profile = huppert.measure(positions, result["time"], d, params.density, params.viscosity,
+                              params.gravity, params.annulus_width)
+    return {
+        "code": "SPLisHSPlasH 2.19", "particle_diameter": d, "particles": result["particles"],
+        "steps": result["steps"], "wall_time": result["wall_time"],
+        "time_per_step": result["wall_time"] / (result["steps"] - 1),
+        "time_per_simulated_second": result["wall_time"] / result["time"],
+        "front_error": profile.front_error, "profile_error": profile.profile_error,
+    }
+
+
+def median_run(runs: list[dict]) -> dict:
+    """The first run's numbers with wall times replaced by the medians over all repeats."""
+    merged = dict(runs[0])
+    for key in ("wall_time", "time_per_step", "time_per_simulated_second", "first_step"):
+        if key in merged:
+            merged[key] = statistics.median(r[key] for r in runs)
+    merged["repeats"] = len(runs)
+    merged["wall_time_spread"] = [min(r["wall_time"] for r in runs),
+                                  max(r["wall_time"] for r in runs)]
+    return merged
+
+
+def table(rows: list[dict]) -> str:
+    lines = ["| code | d (m) | particles | steps | wall time (s) | ms/step | s per simulated s "
+             "| iterations div/visc/dens | front error | profile error |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        its = r.get("iterations")
+        its = "/".join(f"{its[k]:.1f}" for k in ("divergence", "viscosity", "density")) \
+            if its else "–"
+        lines.append(
+            f"| {r['code']} | {r['particle_diameter']:g} | {r['particles']} | {r['steps']} | "
+            f"{r['wall_time']:.2f} | {1e3 * r['time_per_step']:.1f} | "
+            f"{r['time_per_simulated_second']:.2f} | {its} | {100 * r['front_error']:+.1f} % | "
+            f"{100 * r['profile_error']:.1f} % |")
+    return "\n".join(lines)
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    for code, marker in (("lava_taichi", "o"), ("SPLisHSPlasH 2.19", "s")):
+        mine = [r for r in rows if r["code"] == code]
+        if not mine:
+            continue
+        t = [r["wall_time"] for r in mine]
+        for ax, key in zip(axes, ("front_error", "profile_error")):
+            values = [100 * abs(r[key]) for r in mine]
+            ax.plot(t, values, marker=marker, label=code)
+            for r, x, y in zip(mine, t, values):
+                ax.annotate(f"d={r['particle_diameter']:g}", (x, y), fontsize=7,
+                            textcoords="offset points", xytext=(4, 4))
+    for ax, title in zip(axes, ("|front error| (%)", "profile error (%)")):
+        ax.set_xscale("log")
+        ax.set_xlabel("wall time of the run (s)")
+        ax.set_title(title)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.suptitle("Dam break at t = 2.915 s: error against run time (2 CPU cores)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--diameters", type=float, nargs="+", default=[0.1, 0.05, 0.025])
+    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--reference", action="store_true",
+                        help="also run SPLisHSPlasH (pip install pysplishsplash==2.19.0)")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a lava_taichi parameter for every run")
+    parser.add_argument("--output", default="dam_break", help="result file stem")
+    args = parser.parse_args()
+    overrides = lt.parameters.parse_assignments(args.set)
+    runs: dict[tuple, list] = {}
+    for _ in range(args.repeats):
+        for d in args.diameters:
+            runs.setdefault(("lava_taichi", d), []).append(run_lava_taichi(d, overrides))
+            if args.reference:
+                runs.setdefault(("reference", d), []).append(run_reference(d, overrides))
+    rows = [median_run(v) for v in runs.values()]
+    rows.sort(key=lambda r: (r["particle_diameter"], r["code"]), reverse=True)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"{args.output}.json").write_text(json.dumps(rows, indent=2))
+    plot(rows, RESULTS / f"{args.output}.png")
+    print(table(rows))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,68 @@
+"""The cylindrical dam break of SPEC section 6 against Huppert (1982), through the command line."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from lava_taichi import huppert
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_huppert_solution_numbers():
+    volume = np.pi * 0.25
+    assert huppert.front_radius(2.915, volume, 2600, 1e3) == pytest.approx(1.220, abs=1e-3)
+    assert huppert.height(0.0, 2.915, volume, 2600, 1e3) == pytest.approx(0.224, abs=1e-3)
+    r = np.linspace(0, huppert.front_radius(2.915, volume, 2600, 1e3), 200001)
+    h = huppert.height(r, 2.915, volume, 2600, 1e3)
+    assert np.trapezoid(h * 2 * np.pi * r, r) == pytest.approx(volume, rel=1e-4)
+
+
+@pytest.fixture(scope="module")
+def dam_break_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dam_break")
+    subprocess.run([sys.executable, str(ROOT / "scenes" / "dam_break.py"), "--out", str(out),
+                    "--quiet"], check=True, timeout=900)
+    return out
+
+
+def test_dam_break_front_and_profile_match_huppert(dam_break_run):
+    summary = json.loads((dam_break_run / "dam_break.json").read_text())
+    assert summary["time"] == pytest.approx(2.915, abs=1e-12)
+    assert abs(summary["front_error"]) < 0.05
+    assert summary["profile_error"] <= 0.10
+    for name in ("final_state.png", "profile.png"):
+        assert (dam_break_run / name).stat().st_size > 10_000
+
+
+def test_dam_break_output_format_and_mass(dam_break_run):
+    params = json.loads((dam_break_run / "params.json").read_text())
+    assert params["particle_diameter"] == {"value": 0.05, "unit": "m",
+                                           "doc": params["particle_diameter"]["doc"]}
+    snapshots = sorted((dam_break_run / "snapshots").glob("*.nc"))
+    times = [float(xr.open_dataset(p).time) for p in snapshots]
+    assert times[0] == 0.0 and times[-1] == pytest.approx(2.915, abs=1e-12)
+    assert np.allclose(np.diff(times[:-1]), 0.5)
+    first, last = xr.open_dataset(snapshots[0]), xr.open_dataset(snapshots[-1])
+    assert last.position.dims == ("particle", "axis") and list(last.axis.values) == ["x", "y", "z"]
+    assert last.position.attrs["units"] == "m" and last.viscosity.attrs["units"] == "Pa s"
+    # every particle keeps its identity and mass, so total mass is constant exactly; away from
+    # the free surface the lava stays at its rest density (incompressible within 0.5 %)
+    assert sorted(first.id.values) == sorted(last.id.values)
+    rho0 = 2600.0
+    bulk = last.density.values > 0.97 * rho0
+    assert bulk.mean() > 0.5
+    assert last.density.values[bulk].mean() == pytest.approx(rho0, rel=5e-3)
+    diagnostics = xr.open_dataset(dam_break_run / "diagnostics.nc")
+    for name in ("time", "dt", "particles", "max_speed", "kinetic_energy", "density_error_mean",
+                 "density_error_max", "divergence_iterations", "viscosity_iterations",
+                 "density_iterations", "wall_time"):
+        assert name in diagnostics
+    assert float(diagnostics.time[-1]) == pytest.approx(2.915, abs=1e-12)
+    assert (diagnostics.dt <= 0.01 + 1e-15).all()
+    assert not list(dam_break_run.rglob(".*.tmp")), "no temporary file may remain"

@@ -1,0 +1,61 @@
+"""Neighbour search against brute force, including points on cell edges and far corners."""
+
+import numpy as np
+import pytest
+
+from lava_taichi import backend
+from lava_taichi.neighbours import NeighbourGrid
+from lava_taichi.state import ParticleState
+
+
+def brute_force(x, r):
+    d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(-1)
+    close = d2 < r * r
+    np.fill_diagonal(close, False)
+    return [set(np.flatnonzero(row)) for row in close]
+
+
+def grid_lists(x, r, reorder):
+    backend.ensure("cpu", "f64")
+    state = ParticleState(len(x))
+    state.add(x, np.zeros_like(x), 1.0)
+    grid = NeighbourGrid(len(x), r, 128)
+    grid.sort(state.x, state.n)
+    if reorder:
+        state.permute(grid.order)
+        grid.forget_order(state.n)
+    grid.build(state.x, state.n)
+    ids = state.to_numpy(state.id)
+    lists = grid.neighbours.to_numpy()[: state.n]
+    counts = grid.count.to_numpy()[: state.n]
+    slopes = grid.slope.to_numpy()[: state.n]
+    positions = state.to_numpy(state.x)
+    by_id = {}
+    for k in range(state.n):
+        members = lists[k, : counts[k]]
+        assert len(set(members)) == len(members), "a neighbour is listed twice"
+        by_id[ids[k]] = {int(ids[j]) for j in members}
+        # the stored slope is W'(|x|)/|x| of the cubic spline
+        for m, j in enumerate(members):
+            q = np.linalg.norm(positions[k] - positions[j]) / r
+            expected = 48 / (np.pi * r**5) * (3 * q - 2 if q <= 0.5 else -(1 - q) ** 2 / q)
+            assert slopes[k, m] == pytest.approx(expected, rel=1e-5)
+    return [by_id[i] for i in range(len(x))]
+
+
+@pytest.mark.parametrize("reorder", [True, False])
+def test_matches_brute_force_on_random_edge_and_corner_points(rng, reorder):
+    r = 0.1
+    random = rng.uniform(-0.35, 0.35, size=(1500, 3))
+    # points exactly on cell faces, edges and corners (multiples of r), and near far corners
+    lattice = np.stack(np.meshgrid(*[np.arange(-3, 4) * r] * 3, indexing="ij"), -1).reshape(-1, 3)
+    corner = np.array([1e3, -1e3, 5e2]) + rng.uniform(-0.15, 0.15, size=(200, 3))
+    x = np.concatenate([random, lattice, lattice[:50] + 0.5 * r, corner])
+    assert grid_lists(x, r, reorder) == brute_force(x, r)
+
+
+def test_hash_collisions_between_distant_cells_add_no_neighbours(rng):
+    # Two clusters far apart share hash buckets by chance; only true neighbours may appear.
+    r = 0.05
+    x = np.concatenate([rng.uniform(0, 0.3, (600, 3)), rng.uniform(0, 0.3, (600, 3)) + 97.3])
+    assert grid_lists(x, r, True) == brute_force(x, r)

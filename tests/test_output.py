@@ -1,0 +1,30 @@
+"""Run directories: no overwrite of an earlier run, clear errors on missing or corrupt files."""
+
+import pytest
+
+from lava_taichi.output import RunDirectory, RunDirectoryError, read_snapshot
+from lava_taichi.parameters import resolve
+from lava_taichi.runner import snapshot_times
+
+
+def test_snapshot_schedule_ends_exactly_at_end_time():
+    assert snapshot_times(2.915, 0.5) == [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 2.915]
+    assert snapshot_times(1.0, 0.25) == [0.0, 0.25, 0.5, 0.75, 1.0]
+
+
+def test_existing_run_is_never_overwritten(tmp_path):
+    params = resolve({})
+    (tmp_path / "snapshots").mkdir()
+    (tmp_path / "snapshots" / "000000.nc").write_bytes(b"earlier run")
+    with pytest.raises(RunDirectoryError, match="already holds"):
+        RunDirectory(tmp_path, params)
+    assert (tmp_path / "snapshots" / "000000.nc").read_bytes() == b"earlier run"
+
+
+def test_missing_and_corrupt_snapshots_give_clear_errors(tmp_path):
+    with pytest.raises(RunDirectoryError, match="does not exist"):
+        read_snapshot(tmp_path / "000001.nc")
+    bad = tmp_path / "000002.nc"
+    bad.write_bytes(b"not netcdf")
+    with pytest.raises(RunDirectoryError, match="cannot be read"):
+        read_snapshot(bad)

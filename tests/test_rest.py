@@ -1,0 +1,34 @@
+"""A pool at rest in a box stays at rest, at the rest density, and keeps its mass."""
+
+import numpy as np
+
+from conftest import pool_scene
+from lava_taichi.simulation import Simulation
+
+
+def test_pool_at_rest_stays_at_rest():
+    # mu = 1e6 Pa s (a viscous lava). At 1e3 Pa s the pressure iteration leaves particle-scale
+    # velocity noise of ~7 mm/s that viscosity damps in proportion to mu (README, "Known limits").
+    scene = pool_scene(viscosity=1e6)
+    simulation = Simulation(scene)
+    simulation.run(1.0)
+    ds = simulation.dataset()
+    x = ds.position.values
+    speeds = np.linalg.norm(ds.velocity.values, axis=1)
+    assert speeds.max() < 1e-3
+    # density: within tolerance one support radius away from the walls; the layer touching a
+    # wall keeps the lattice-quadrature excess of the analytic wall (~2 %, README)
+    r = 2 * scene.params.particle_diameter
+    half = 0.5 * scene.params.box_size
+    to_wall = np.minimum.reduce([x[:, 0] + half, half - x[:, 0], x[:, 1] + half,
+                                 half - x[:, 1], x[:, 2]])
+    excess = np.maximum(ds.density.values / scene.params.density - 1, 0)
+    interior = (to_wall > r) & (x[:, 2] < scene.params.pool_depth - r)
+    assert interior.sum() > 50
+    assert excess[interior].mean() < scene.params.density_tolerance
+    assert excess[to_wall < r].mean() < 0.03
+    assert len(ds.id) == len(scene.positions)
+    assert x[:, 2].min() > 0
+    # the free surface stays where it was (no drift): top layer within a tenth of a particle
+    assert abs(np.sort(x[:, 2])[-50:].mean()
+               - np.sort(scene.positions[:, 2])[-50:].mean()) < 0.1 * scene.params.particle_diameter
