@@ -116,6 +116,29 @@ _DECLARATIONS = [
        "implicit viscosity system (no-slip by viscous friction; 0 = free slip)", "material",
        low=0.0, high=1e15),
     _p("gravity", "m s^-2", 9.81, "magnitude of gravity, acting along -z", "material", low=0.0),
+    _p("max_viscosity", "Pa s", 1e12, "cap on the viscosity of any particle (the boundary value); "
+       "particles at the cap are counted in the diagnostics", "material", low=0.0, low_open=True,
+       high=1e15),
+    # --- rheology (SPEC section 5) ---------------------------------------------------------------
+    _p("rheology", "", "constant", "viscosity law: constant (model 1), age: mu* + alpha t "
+       "(model 2), crystal: Costa et al. 2009 with crystallization (model 3)", "rheology",
+       choices=("constant", "age", "crystal"), kind=str),
+    _p("viscosity_rate", "Pa", 100.0, "alpha of the age law mu = mu* + alpha t", "rheology",
+       low=0.0),
+    _p("crystal_fraction_initial", "", 0.6, "crystal volume fraction phi0 of lava leaving the vent",
+       "rheology", low=0.0, high=1.0, high_open=True),
+    _p("crystal_fraction_equilibrium", "", 0.83, "equilibrium crystal fraction phi_eq (eq. 12)",
+       "rheology", low=0.0, high=1.0, high_open=True),
+    _p("crystal_growth_time", "s", 3 * 86400.0, "crystal growth time tau (eq. 12; 3 days)",
+       "rheology", low=0.0, low_open=True),
+    _p("critical_crystal_fraction", "", 0.384, "phi* of the Costa et al. (2009) law (eq. 11)",
+       "rheology", low=0.0, high=1.0, low_open=True),
+    _p("costa_delta", "", 7.24, "delta of eq. 11", "rheology", low=0.0),
+    _p("costa_gamma", "", 5.76, "gamma of eq. 11", "rheology", low=0.0),
+    _p("costa_xi", "", 4.63e-4, "xi of eq. 11", "rheology", low=0.0, high=1.0, low_open=True,
+       high_open=True),
+    _p("einstein_coefficient", "", 2.5, "B of eq. 11 (Einstein coefficient)", "rheology",
+       low=0.0),
     # --- discretization and solver ------------------------------------------------------------
     _p("particle_diameter", "m", 0.05, "particle diameter d: rest volume d^3, kernel support 2d",
        "solver", low=0.0, low_open=True),
@@ -169,7 +192,7 @@ _DECLARATIONS = [
 CATALOGUE: Mapping[str, Parameter] = MappingProxyType({p.name: p for p in _DECLARATIONS})
 
 SOLVER_PARAMETERS: tuple[str, ...] = tuple(
-    p.name for p in _DECLARATIONS if p.group in ("material", "solver", "run")
+    p.name for p in _DECLARATIONS if p.group in ("material", "rheology", "solver", "run")
 )
 
 

@@ -27,6 +27,7 @@ from .dfsph import DFSPH
 from .motion import Motion
 from .neighbours import NeighbourGrid
 from .profiling import PhaseTimer
+from .rheology import Rheology
 from .scene import Scene
 from .state import ParticleState
 from .viscosity import ImplicitViscosity
@@ -52,6 +53,7 @@ class StepRecord:
     divergence_iterations: int
     viscosity_iterations: int
     density_iterations: int
+    viscosity_capped: int
     wall_time: float
 
 
@@ -74,7 +76,9 @@ class Simulation:
             self.viscosity = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                p.particle_diameter, p.density, p.boundary_viscosity)
         self.motion = Motion(self.state, p.gravity, self.pressure.m)
-        self.state.add(scene.positions, scene.velocities, p.viscosity)
+        self.rheology = Rheology(self.state, p)
+        added = self.state.add(scene.positions, scene.velocities, p.viscosity)
+        self.rheology.initialize(added.start, added.stop)
         self.time = 0.0
         self.steps = 0
         self.records: list[StepRecord] = []
@@ -138,6 +142,8 @@ class Simulation:
             self.motion.advect(n, dt)
             self.boundary.push_out(self.state.x, self.state.v, n)
             max_speed, energy, fastest, bad = self.motion.measure(n)
+        with self.timer("rheology"):
+            capped = self.rheology.advance(n, dt)
         self.time += dt
         self.steps += 1
         if bad >= 0:
@@ -146,7 +152,7 @@ class Simulation:
                 f"{int(self.state.id[bad])} has a non-finite position or velocity")
         self._max_speed = max_speed
         record = StepRecord(self.time, dt, n, max_speed, energy, excess_mean, excess_max,
-                            div_it, visc_it, dens_it, wallclock.perf_counter() - started)
+                            div_it, visc_it, dens_it, capped, wallclock.perf_counter() - started)
         self.records.append(record)
         return record
 
@@ -178,6 +184,12 @@ class Simulation:
             "viscosity": ("particle", s.to_numpy(s.mu), {"units": "Pa s"}),
             "id": ("particle", s.to_numpy(s.id)),
         }
+        if "age" in self.rheology.fields:
+            data["age"] = ("particle", s.to_numpy(self.rheology.fields["age"]), {"units": "s"})
+        if "crystal_fraction" in self.rheology.fields:
+            data["crystal_fraction"] = ("particle",
+                                        s.to_numpy(self.rheology.fields["crystal_fraction"]),
+                                        {"units": "1", "long_name": "crystal volume fraction"})
         ds = xr.Dataset(data, coords={"axis": ["x", "y", "z"]})
         ds["time"] = xr.DataArray(self.time, attrs={"units": "s"})
         ds.attrs.update(scene=self.scene.name, particle_diameter=self.params.particle_diameter,
