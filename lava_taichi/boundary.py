@@ -25,7 +25,9 @@ from .solids import Plane, plane_groups
 class Boundary:
     """Per-particle solid terms for a set of planes, recomputed each step."""
 
-    def __init__(self, planes: list[Plane], capacity: int, support_radius: float):
+    def __init__(self, planes: list[Plane], state, support_radius: float):
+        self.state = state
+        capacity = state.capacity
         self.planes = list(planes)
         self.support_radius = support_radius
         pairs, triples = plane_groups(self.planes)
@@ -100,7 +102,8 @@ class Boundary:
         return (x - self.plane_point[p]).dot(self.plane_normal[p])
 
     @ti.kernel
-    def compute(self, x: ti.template(), n: ti.i32):
+    def compute(self, n: ti.i32):
+        x = ti.static(self.state.x)
         r = self.support_radius
         for i in range(n):
             psi = 0.0
@@ -139,16 +142,16 @@ class Boundary:
             self.grad[i] = grad
             self.friction[i] = friction
 
-    @ti.kernel
-    def push_out(self, x: ti.template(), v: ti.template(), n: ti.i32):
-        """Return any particle centre that ended inside a solid to its surface (counted)."""
-        for i in range(n):
-            for p in range(self.plane_count):
-                normal = self.plane_normal[p]
-                s = (x[i] - self.plane_point[p]).dot(normal)
-                if s < 0.0:
-                    x[i] -= s * normal
-                    vn = v[i].dot(normal)
-                    if vn < 0.0:
-                        v[i] -= vn * normal
-                    self.pushed_out[None] += 1
+    @ti.func
+    def push_out(self, i):
+        """Return a particle centre that ended inside a solid to its surface (counted)."""
+        x, v = ti.static(self.state.x, self.state.v)
+        for p in range(self.plane_count):
+            normal = self.plane_normal[p]
+            s = (x[i] - self.plane_point[p]).dot(normal)
+            if s < 0.0:
+                x[i] -= s * normal
+                vn = v[i].dot(normal)
+                if vn < 0.0:
+                    v[i] -= vn * normal
+                self.pushed_out[None] += 1

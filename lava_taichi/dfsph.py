@@ -9,11 +9,14 @@ With m the particle mass, rho0 the rest density and psi, grad psi the solid term
 Both solvers are Jacobi-style iterations on P_i = p_i / rho_i^2 (SPEC eq. 6); a correction P
 changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad psi_i)  (eq. 7).
 
-* divergence-free solver: drives rate_i -> 0, stops when mean(max(rate, 0)) dt / rho0 is below
-  ``divergence_tolerance``; it accumulates dt P (a velocity impulse) for its warm start;
-* constant-density solver: drives rho*_i = rho_i + dt rate_i -> rho0, stops when
-  mean(max(rho* - rho0, 0)) / rho0 is below ``density_tolerance``; it accumulates P, the
-  pressure that persists from step to step (hydrostatic load), for its warm start.
+* divergence-free solver: drives rate_i -> 0 until mean(max(rate, 0)) dt / rho0 is below
+  ``divergence_tolerance``. The error is measured in the density pass, so a step whose velocity
+  is already divergence-free (the common case after a viscous step) costs no further pass; it
+  starts from zero (a warm start measured no fewer iterations);
+* constant-density solver: drives rho*_i = rho_i + dt rate_i -> rho0 until
+  mean(max(rho* - rho0, 0)) / rho0 is below ``density_tolerance``, starting from the previous
+  step's pressure P where the fluid is compressing: the hydrostatic load persists from step to
+  step, and the full warm start cuts its iterations about threefold.
 
 Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
 so Python reads one flag per chunk instead of an error per iteration.
@@ -27,12 +30,6 @@ import taichi as ti
 from .sph_kernel import W
 
 CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
-MIN_DENSITY_ITERATIONS = 2  # as SPLisHSPlasH: at least two corrections of the predicted density
-MIN_DIVERGENCE_ITERATIONS = 1
-# Fraction of the previous step's solution each solve starts from. The pressure of a viscous
-# flow is nearly hydrostatic and persists: a full warm start cuts the density iterations ~3x.
-WARM_START_DENSITY = 1.0
-WARM_START_DIVERGENCE = 0.5
 # A divergence is not corrected where fewer than 20 neighbours (SPLisHSPlasH's 3-D threshold for
 # support 2d) are in reach; the solid counts with the neighbours a full support would hold.
 DEFICIENT_NEIGHBOURS = 20
@@ -53,10 +50,8 @@ class DFSPH:
         capacity = state.capacity
         self.beta = ti.field(float, capacity)
         self.pressure = ti.field(float, capacity)
-        self.impulse = ti.field(float, capacity)
         self.increment = ti.field(float, capacity)
         state.register(self.pressure)
-        state.register(self.impulse)
         self.error_sum = ti.field(ti.f64, ())
         self.excess_sum = ti.field(ti.f64, ())
         self.excess_max = ti.field(ti.f64, ())
@@ -93,44 +88,42 @@ class DFSPH:
         x = ti.static(self.state.x)
         self.excess_sum[None] = 0.0
         self.excess_max[None] = 0.0
+        self.error_sum[None] = 0.0
         for i in range(n):
             xi = x[i]
+            vi = self.state.v[i]
+            rate = self.rho0 * vi.dot(self.boundary.grad[i])
             rho = self.self_density + self.rho0 * self.boundary.psi[i]
             grad_sum = self.rho0 * self.boundary.grad[i]
             square_sum = 0.0
             for k in range(self.grid.count[i]):
-                xij = xi - x[self.grid.neighbours[i, k]]
+                j = self.grid.neighbours[i, k]
+                xij = xi - x[j]
                 rho += self.m * W(xij.norm(), self.r)
                 g = (self.m * self.grid.slope[i, k]) * xij
                 grad_sum += g
                 square_sum += g.dot(g)
+                rate += (vi - self.state.v[j]).dot(g)
             self.state.rho[i] = rho
             S = grad_sum.norm_sqr() + square_sum
             self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
+            if not self.deficient(i):
+                self.error_sum[None] += ti.max(rate, 0.0)  # divergence error before any solve
             excess = ti.max(rho / self.rho0 - 1.0, 0.0)
             self.excess_sum[None] += excess
             ti.atomic_max(self.excess_max[None], excess)
 
-    # --- warm starts -----------------------------------------------------------------------
+    # --- warm start of the density solve --------------------------------------------------
     @ti.kernel
-    def _warm_start(self, n: ti.i32, dt: float, P: ti.template(), density: ti.i32):
-        """Start from half the previous solution, only where the fluid is about to compress.
-
-        As SPLisHSPlasH's DFSPH: particles predicted to expand start from zero, so a warm start
-        never pushes apart a free surface or an expanding region.
-        """
+    def _warm_start(self, n: ti.i32, dt: float):
+        """Start from the previous pressure, only where the fluid is about to compress, so a
+        warm start never pushes apart a free surface or an expanding region (as SPLisHSPlasH)."""
         for i in range(n):
-            rate = self.density_rate(i)
-            compressing = rate > 0.0
-            if density:
-                compressing = self.state.rho[i] + dt * rate > self.rho0
-            elif self.deficient(i):
-                compressing = False
-            fraction = WARM_START_DENSITY if density else WARM_START_DIVERGENCE
-            self.increment[i] = fraction * P[i] if compressing else 0.0
+            compressing = self.state.rho[i] + dt * self.density_rate(i) > self.rho0
+            self.increment[i] = self.pressure[i] if compressing else 0.0
         for i in range(n):
-            P[i] = self.increment[i]
-            self.correct_velocity(i, P, dt if density else 1.0)
+            self.pressure[i] = self.increment[i]
+            self.correct_velocity(i, self.pressure, dt)
 
     @ti.func
     def deficient(self, i):
@@ -151,19 +144,19 @@ class DFSPH:
                     self.increment[i] = rate * self.beta[i]
                     self.error_sum[None] += rate
             if self.active[None]:
-                done = self.error_sum[None] * dt <= tolerance_sum
-                if (done and self.iterations[None] >= MIN_DIVERGENCE_ITERATIONS) or \
+                if self.error_sum[None] * dt <= tolerance_sum or \
                         self.iterations[None] >= max_iterations:
                     self.active[None] = 0
             for i in range(n):
                 if self.active[None]:
                     self.correct_velocity(i, self.increment, 1.0)
-                    self.impulse[i] += self.increment[i]
             if self.active[None]:
                 self.iterations[None] += 1
 
     def solve_divergence(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
-        self._warm_start(n, dt, self.impulse, 0)
+        """Call right after ``compute_density_and_factor``, which measured the divergence."""
+        if float(self.error_sum[None]) * dt <= tolerance * self.rho0 * max(n, 1):
+            return 0
         return self._iterate(self._divergence_chunk, n, dt, tolerance, max_iterations)
 
     # --- constant-density solver ------------------------------------------------------------
@@ -177,9 +170,7 @@ class DFSPH:
                     self.increment[i] = excess * self.beta[i] / (dt * dt)
                     self.error_sum[None] += excess
             if self.active[None]:
-                done = self.error_sum[None] <= tolerance_sum
-                if (done and self.iterations[None] >= MIN_DENSITY_ITERATIONS) or \
-                        self.iterations[None] >= max_iterations:
+                if self.error_sum[None] <= tolerance_sum or self.iterations[None] >= max_iterations:
                     self.active[None] = 0
             for i in range(n):
                 if self.active[None]:
@@ -188,8 +179,12 @@ class DFSPH:
             if self.active[None]:
                 self.iterations[None] += 1
 
+    def warm_start_density(self, n: int, dt: float) -> None:
+        """Apply the previous step's pressure (where compressing) before the iterations."""
+        self._warm_start(n, dt)
+
     def solve_density(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
-        self._warm_start(n, dt, self.pressure, 1)
+        """Iterate the constant-density solve (after ``warm_start_density``)."""
         return self._iterate(self._density_chunk, n, dt, tolerance, max_iterations)
 
     def _iterate(self, chunk, n: int, dt: float, tolerance: float, max_iterations: int) -> int:

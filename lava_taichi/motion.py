@@ -1,4 +1,5 @@
-"""Explicit parts of the step: gravity, advection (eq. 9) and the per-step reductions."""
+"""Explicit parts of the step: gravity, advection (eq. 9), keeping particles out of solids and
+the per-step reductions (max speed, kinetic energy, the first non-finite particle)."""
 
 
 import taichi as ti
@@ -6,8 +7,9 @@ import taichi as ti
 
 @ti.data_oriented
 class Motion:
-    def __init__(self, state, gravity: float, mass: float):
+    def __init__(self, state, boundary, gravity: float, mass: float):
         self.state = state
+        self.boundary = boundary
         self.gravity = gravity
         self.mass = mass
         self.max_speed = ti.field(ti.f64, ())
@@ -16,7 +18,10 @@ class Motion:
         self.bad = ti.field(ti.i32, ())
 
     @ti.kernel
-    def _measure(self, n: ti.i32):
+    def _advect_and_measure(self, n: ti.i32, dt: float):
+        for i in range(n):
+            self.state.x[i] += dt * self.state.v[i]
+            self.boundary.push_out(i)
         self.max_speed[None] = 0.0
         self.kinetic_energy[None] = 0.0
         self.bad[None] = n
@@ -35,9 +40,10 @@ class Motion:
                 self.fastest[None] = i
         self.max_speed[None] = ti.sqrt(self.max_speed[None])
 
-    def measure(self, n: int) -> tuple[float, float, int, int]:
-        """(max speed, kinetic energy, index of the fastest particle, first non-finite or -1)."""
-        self._measure(n)
+    def advect(self, n: int, dt: float) -> tuple[float, float, int, int]:
+        """Move the particles by dt; return (max speed, kinetic energy, index of the fastest
+        particle, index of the first with a non-finite position or velocity, or -1)."""
+        self._advect_and_measure(n, dt)
         bad = int(self.bad[None])
         return (float(self.max_speed[None]), float(self.kinetic_energy[None]),
                 int(self.fastest[None]), -1 if bad >= n else bad)
@@ -46,8 +52,3 @@ class Motion:
     def add_gravity(self, n: ti.i32, dt: float):
         for i in range(n):
             self.state.v[i][2] -= dt * self.gravity
-
-    @ti.kernel
-    def advect(self, n: ti.i32, dt: float):
-        for i in range(n):
-            self.state.x[i] += dt * self.state.v[i]

@@ -36,6 +36,14 @@ def hash_of(cell):
 
 
 @ti.func
+def cell_tag(cell):
+    """The low two bits of each cell coordinate: distinct for any two of the 27 cells around a
+    particle, so with the distance test it tells a cell's particles from others in its bucket."""
+    c = cell & 3
+    return c[0] | (c[1] << 2) | (c[2] << 4)
+
+
+@ti.func
 def bucket_of(h, mask):
     return ti.cast(h & ti.u32(mask), ti.i32)
 
@@ -55,8 +63,8 @@ class NeighbourGrid:
         self.bucket = ti.field(ti.i32, capacity)
         self.rank = ti.field(ti.i32, capacity)
         self.order = ti.field(ti.i32, capacity)
-        self.cell = ti.Vector.field(3, ti.i32, capacity)
-        self.slot_cell = ti.Vector.field(3, ti.i32, capacity)  # cell of each sorted slot
+        self.tag = ti.field(ti.i32, capacity)
+        self.slot_tag = ti.field(ti.i32, capacity)  # cell tag of each sorted slot
         self.neighbours = ti.field(ti.i32)
         self.slope = ti.field(ti.f32)
         ti.root.dense(ti.i, capacity).dense(ti.j, max_neighbours).place(self.neighbours, self.slope)
@@ -69,10 +77,8 @@ class NeighbourGrid:
     def sort(self, x, n: int) -> None:
         """Fill ``order`` (new index -> old index) so that particles are grouped by bucket."""
         size = self.table_size(n)
-        self._count(x, n, size - 1, 1.0 / self.support_radius, size)
-        self._prefix_sum(size)
-        self._scatter(n)
-        self._sort_buckets(size)
+        self._count_and_sum(x, n, size - 1, 1.0 / self.support_radius, size)
+        self._scatter(n, size)
 
     def forget_order(self, n: int) -> None:
         """The state was permuted by ``order``: sorted slots are now particle indices."""
@@ -85,18 +91,17 @@ class NeighbourGrid:
         return int(self.most_found[None])
 
     @ti.kernel
-    def _count(self, x: ti.template(), n: ti.i32, mask: ti.i32, inv_r: ti.f64, size: ti.i32):
+    def _count_and_sum(self, x: ti.template(), n: ti.i32, mask: ti.i32, inv_r: ti.f64,
+                       size: ti.i32):
+        """Count particles per bucket, then a two-level exclusive prefix sum of the counts."""
         for k in range(size):
             self.bucket_count[k] = 0
         for i in range(n):
             cell = cell_of(x[i], inv_r)
             b = bucket_of(hash_of(cell), mask)
-            self.cell[i] = cell
+            self.tag[i] = cell_tag(cell)
             self.bucket[i] = b
             self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
-
-    @ti.kernel
-    def _prefix_sum(self, size: ti.i32):
         blocks = (size + _BLOCK - 1) // _BLOCK
         for b in range(blocks):
             total = 0
@@ -116,28 +121,25 @@ class NeighbourGrid:
             self.bucket_start[k] += self.block_sum[k // _BLOCK]
 
     @ti.kernel
-    def _scatter(self, n: ti.i32):
+    def _scatter(self, n: ti.i32, size: ti.i32):
         for i in range(n):
             slot = self.bucket_start[self.bucket[i]] + self.rank[i]
             self.order[slot] = i
-            self.slot_cell[slot] = self.cell[i]
-
-    @ti.kernel
-    def _sort_buckets(self, size: ti.i32):
+            self.slot_tag[slot] = self.tag[i]
         # Atomic ranks depend on thread timing; restore the previous order inside each bucket.
         for b in range(size):
             lo = self.bucket_start[b]
             hi = self.bucket_start[b + 1]
             for k in range(lo + 1, hi):
                 value = self.order[k]
-                cell = self.slot_cell[k]
+                tag = self.slot_tag[k]
                 m = k - 1
                 while m >= lo and self.order[m] > value:
                     self.order[m + 1] = self.order[m]
-                    self.slot_cell[m + 1] = self.slot_cell[m]
+                    self.slot_tag[m + 1] = self.slot_tag[m]
                     m -= 1
                 self.order[m + 1] = value
-                self.slot_cell[m + 1] = cell
+                self.slot_tag[m + 1] = tag
 
     @ti.kernel
     def _build(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64):
@@ -152,11 +154,11 @@ class NeighbourGrid:
             for offset in ti.static(ti.grouped(ti.ndrange((-1, 2), (-1, 2), (-1, 2)))):
                 cell = home + offset
                 b = bucket_of(hash_of(cell), mask)
+                tag = cell_tag(cell)
                 for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
                     j = self.order[k]
                     d2 = (xi - x[j]).norm_sqr()
-                    # the cell tells this cell's particles from others sharing the bucket
-                    if d2 < r2 and j != i and all(self.slot_cell[k] == cell):
+                    if d2 < r2 and j != i and self.slot_tag[k] == tag:
                         if found < self.max_neighbours:
                             q = ti.sqrt(d2) * inv_r
                             slope = 3.0 * q - 2.0 if q <= 0.5 else -(1.0 - q) ** 2 / q

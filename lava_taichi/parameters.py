@@ -144,7 +144,7 @@ _DECLARATIONS = [
        "solver", low=0.0, low_open=True),
     _p("particle_lattice", "", "bcc", "lattice on which fluid is sampled: bcc (body-centred "
        "cubic, isotropic shear response) or cubic", "solver", choices=("bcc", "cubic"), kind=str),
-    _p("max_time_step", "s", 0.01, "upper bound on the time step", "solver", low=0.0,
+    _p("max_time_step", "s", 0.02, "upper bound on the time step", "solver", low=0.0,
        low_open=True),
     _p("min_time_step", "s", 1e-7, "smallest time step allowed; needing less stops the run as "
        "unstable", "solver", low=0.0, low_open=True),

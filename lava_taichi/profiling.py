@@ -3,6 +3,7 @@
 import time
 from contextlib import contextmanager
 
+import numpy as np
 import taichi as ti
 
 
@@ -27,3 +28,33 @@ class PhaseTimer:
 
     def reset(self) -> None:
         self.totals.clear()
+
+
+def per_particle_bytes(simulation) -> dict[str, int]:
+    """Bytes each particle slot costs, by component, counting every Taichi field whose first
+    dimension is the particle capacity (state, solvers, neighbour lists, rheology)."""
+    capacity = simulation.state.capacity
+    components = {"state": simulation.state, "neighbours": simulation.grid,
+                  "solids": simulation.boundary, "pressure": simulation.pressure,
+                  "viscosity": simulation.viscosity, "rheology": simulation.rheology}
+    sizes = {}
+    for name, component in components.items():
+        total = 0
+        seen = set()
+        values = list(vars(component).values()) if component is not None else []
+        values += [v for d in values if isinstance(d, dict) for v in d.values()]
+        values += [v for d in values if isinstance(d, tuple) for v in d]
+        for value in values:
+            if isinstance(value, ti.Field) and id(value) not in seen and value.shape \
+                    and value.shape[0] == capacity:
+                seen.add(id(value))
+                elements = int(np.prod(value.shape)) // capacity
+                per_entry = getattr(value, "n", 1) * getattr(value, "m", 1)
+                total += elements * per_entry * np.dtype(_numpy_dtype(value.dtype)).itemsize
+        sizes[name] = total
+    return sizes
+
+
+def _numpy_dtype(dtype):
+    return {ti.f32: np.float32, ti.f64: np.float64, ti.i32: np.int32, ti.u32: np.uint32,
+            ti.i64: np.int64}[dtype]

@@ -6,11 +6,14 @@ One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 
 2. solid terms, density and DFSPH factors (boundary.py, dfsph.py);
 3. time step from the CFL condition dt <= cfl_number r / max|v|, capped by max_time_step;
 4. divergence-free solve;
-5. gravity, then the constant-density solve (paper eq. 6);
-6. the implicit viscosity solve on the pressure-corrected velocity (eq. 7-8, as the paper:
-   viscosity acts after the pressure balances gravity, so wall friction never damps the
-   gravity increment and the viscous step smooths what the pressure iteration leaves);
-7. advection x += dt v (eq. 9).
+5. gravity, and the previous step's pressure (the warm start of the constant-density solve),
+   which balances the hydrostatic part of gravity before any viscosity acts;
+6. the implicit viscosity solve (eq. 7-8), on a velocity from which the hydrostatic load is
+   already removed, so wall friction never damps the gravity increment (a fluid at rest stays
+   at rest) and the viscous step sees only the flow;
+7. the constant-density iterations (eq. 6), last, so the velocity that moves the particles
+   keeps the density at rho0 (viscosity after them dilated the lava by ~2 %);
+8. advection x += dt v (eq. 9), then age and crystallization (rheology.py).
 """
 
 from __future__ import annotations
@@ -69,13 +72,13 @@ class Simulation:
         capacity = scene.capacity or len(scene.positions)
         self.state = ParticleState(capacity)
         self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
-        self.boundary = Boundary(scene.planes, capacity, self.support_radius)
+        self.boundary = Boundary(scene.planes, self.state, self.support_radius)
         self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
         self.viscosity = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
             self.viscosity = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                p.particle_diameter, p.density, p.boundary_viscosity)
-        self.motion = Motion(self.state, p.gravity, self.pressure.m)
+        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m)
         self.rheology = Rheology(self.state, p)
         added = self.state.add(scene.positions, scene.velocities, p.viscosity)
         self.rheology.initialize(added.start, added.stop)
@@ -83,7 +86,7 @@ class Simulation:
         self.steps = 0
         self.records: list[StepRecord] = []
         self.timer = PhaseTimer()
-        self._max_speed = self.motion.measure(self.state.n)[0]
+        self._max_speed = float(np.linalg.norm(scene.velocities, axis=1).max(initial=0.0))
 
     @property
     def particle_count(self) -> int:
@@ -122,26 +125,26 @@ class Simulation:
                 f"step {self.steps}: a particle has {most} neighbours, more than max_neighbours = "
                 f"{p.max_neighbours}; raise it with --set max_neighbours=...")
         with self.timer("density and factors"):
-            self.boundary.compute(self.state.x, n)
+            self.boundary.compute(n)
             self.pressure.compute_density_and_factor(n)
         excess_mean = float(self.pressure.excess_sum[None]) / max(n, 1)
         excess_max = float(self.pressure.excess_max[None])
         with self.timer("divergence solve"):
             div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
                                                     p.max_divergence_iterations)
-        self.motion.add_gravity(n, dt)
+        with self.timer("density solve"):
+            self.motion.add_gravity(n, dt)
+            self.pressure.warm_start_density(n, dt)
+        visc_it = 0
+        if self.viscosity is not None:
+            with self.timer("viscosity solve"):
+                visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
+                                               p.max_viscosity_iterations)
         with self.timer("density solve"):
             dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
                                                   p.max_density_iterations)
-        with self.timer("viscosity solve"):
-            visc_it = 0
-            if self.viscosity is not None:
-                visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
-                                               p.max_viscosity_iterations)
         with self.timer("advection"):
-            self.motion.advect(n, dt)
-            self.boundary.push_out(self.state.x, self.state.v, n)
-            max_speed, energy, fastest, bad = self.motion.measure(n)
+            max_speed, energy, fastest, bad = self.motion.advect(n, dt)
         with self.timer("rheology"):
             capped = self.rheology.advance(n, dt)
         self.time += dt

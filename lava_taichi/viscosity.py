@@ -27,6 +27,9 @@ import taichi as ti
 
 CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
 REGULARIZATION = 0.01
+# device scalars of the CG iteration
+GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, RR, BB = range(7)
+SCALARS = 7
 
 
 @ti.data_oriented
@@ -41,13 +44,13 @@ class ImplicitViscosity:
         self.boundary_viscosity = boundary_viscosity
         capacity = state.capacity
         vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731
-        self.b, self.solution, self.residual, self.z, self.p, self.q = (vec() for _ in range(6))
+        self.solution, self.residual, self.z, self.w, self.p, self.q = (vec() for _ in range(6))
         self.previous_change = vec()
         state.register(self.previous_change)
         self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
         self.coupling = ti.field(ti.f32)  # c_ij slope_ij of every listed pair, fixed during a solve
         ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
-        self.scalars = ti.field(ti.f64, 6)  # rz, pq, rr, bb, alpha, beta
+        self.scalars = ti.field(ti.f64, SCALARS)
         self.active = ti.field(ti.i32, ())
         self.iterations = ti.field(ti.i32, ())
 
@@ -95,7 +98,7 @@ class ImplicitViscosity:
         x, v = ti.static(self.state.x, self.state.v)
         for i in range(n):
             self.solution[i] = self.previous_change[i]
-        for k in ti.static(range(6)):
+        for k in ti.static(range(SCALARS)):
             self.scalars[k] = 0.0
         for i in range(n):
             xi = x[i]
@@ -103,7 +106,7 @@ class ImplicitViscosity:
             yi = self.solution[i]
             wall = self.wall_tensor(i)
             diagonal = wall
-            viscous_b = wall @ vi
+            viscous_v = wall @ vi
             viscous_y = wall @ yi
             for k in range(self.grid.count[i]):
                 j = self.grid.neighbours[i, k]
@@ -111,56 +114,66 @@ class ImplicitViscosity:
                 c = self.pair_tensor_scale(i, j, xij) * self.grid.slope[i, k]
                 self.coupling[i, k] = ti.cast(c, ti.f32)
                 diagonal += c * xij.outer_product(xij)
-                viscous_b += (c * (vi - v[j]).dot(xij)) * xij
+                viscous_v += (c * (vi - v[j]).dot(xij)) * xij
                 viscous_y += (c * (yi - self.solution[j]).dot(xij)) * xij
-            self.inverse_diagonal[i] = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
-            rhs = dt * viscous_b
-            self.b[i] = rhs
-            r = rhs - (yi - dt * viscous_y)
-            z = self.inverse_diagonal[i] @ r
+            inverse = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
+            self.inverse_diagonal[i] = inverse
+            r = dt * viscous_v - (yi - dt * viscous_y)
             self.residual[i] = r
-            self.z[i] = z
-            self.p[i] = z
-            self.scalars[0] += r.dot(z)
-            self.scalars[2] += r.norm_sqr()
-            self.scalars[3] += vi.norm_sqr()
+            self.z[i] = inverse @ r
+            self.p[i] = ti.Vector.zero(float, 3)
+            self.q[i] = ti.Vector.zero(float, 3)
+            self.scalars[BB] += vi.norm_sqr()
+        for i in range(n):
+            w = self.apply(i, self.z, dt)
+            self.w[i] = w
+            self.scalars[GAMMA] += self.residual[i].dot(self.z[i])
+            self.scalars[DELTA] += w.dot(self.z[i])
+            self.scalars[RR] += self.residual[i].norm_sqr()
         # a floor of (1e-12 m/s)^2 per particle, so that a fluid at rest converges at once
-        self.scalars[3] = ti.max(self.scalars[3], 1e-24 * n)
+        self.scalars[BB] = ti.max(self.scalars[BB], 1e-24 * n)
+        if self.scalars[DELTA] > 0.0:
+            self.scalars[ALPHA] = self.scalars[GAMMA] / self.scalars[DELTA]
 
     @ti.kernel
     def _chunk(self, n: ti.i32, dt: float, tolerance2: ti.f64, max_iterations: ti.i32):
+        """Preconditioned CG after Chronopoulos & Gear (1989): one neighbour pass and one
+        reduction phase per iteration. u = M r (z here), w = A u, p the direction, q = A p."""
         for _ in ti.static(range(CHUNK)):
             if self.active[None]:
-                if self.scalars[2] <= tolerance2 * self.scalars[3] or \
-                        self.iterations[None] >= max_iterations:
+                if self.scalars[RR] <= tolerance2 * self.scalars[BB] or \
+                        self.iterations[None] >= max_iterations or self.scalars[DELTA] <= 0.0:
                     self.active[None] = 0
-            self.scalars[1] = 0.0
             for i in range(n):
                 if self.active[None]:
-                    q = self.apply(i, self.p, dt)
+                    alpha, beta = self.scalars[ALPHA], self.scalars[BETA]
+                    p = self.z[i] + beta * self.p[i]
+                    q = self.w[i] + beta * self.q[i]
+                    self.p[i] = p
                     self.q[i] = q
-                    self.scalars[1] += self.p[i].dot(q)
-            if self.active[None]:
-                self.scalars[4] = self.scalars[0] / self.scalars[1]
-                self.scalars[5] = self.scalars[0]
-                self.scalars[0] = 0.0
-                self.scalars[2] = 0.0
-            for i in range(n):
-                if self.active[None]:
-                    alpha = self.scalars[4]
-                    self.solution[i] += alpha * self.p[i]
-                    r = self.residual[i] - alpha * self.q[i]
-                    z = self.inverse_diagonal[i] @ r
+                    self.solution[i] += alpha * p
+                    r = self.residual[i] - alpha * q
                     self.residual[i] = r
-                    self.z[i] = z
-                    self.scalars[0] += r.dot(z)
-                    self.scalars[2] += r.norm_sqr()
+                    self.z[i] = self.inverse_diagonal[i] @ r
             if self.active[None]:
-                self.scalars[5] = self.scalars[0] / self.scalars[5]
-                self.iterations[None] += 1
+                self.scalars[GAMMA_NEW] = 0.0
+                self.scalars[DELTA] = 0.0
+                self.scalars[RR] = 0.0
             for i in range(n):
                 if self.active[None]:
-                    self.p[i] = self.z[i] + self.scalars[5] * self.p[i]
+                    w = self.apply(i, self.z, dt)
+                    self.w[i] = w
+                    self.scalars[GAMMA_NEW] += self.residual[i].dot(self.z[i])
+                    self.scalars[DELTA] += w.dot(self.z[i])
+                    self.scalars[RR] += self.residual[i].norm_sqr()
+            if self.active[None]:
+                self.iterations[None] += 1
+                gamma_new = self.scalars[GAMMA_NEW]
+                beta = gamma_new / self.scalars[GAMMA]
+                denominator = self.scalars[DELTA] - beta * gamma_new / self.scalars[ALPHA]
+                self.scalars[BETA] = beta
+                self.scalars[ALPHA] = gamma_new / denominator if denominator > 0.0 else 0.0
+                self.scalars[GAMMA] = gamma_new
 
     @ti.kernel
     def _finish(self, n: ti.i32):
@@ -181,5 +194,4 @@ class ImplicitViscosity:
         return int(self.iterations[None])
 
     def relative_residual(self) -> float:
-        bb = float(self.scalars[3])
-        return (float(self.scalars[2]) / bb) ** 0.5 if bb > 0 else 0.0
+        return (float(self.scalars[RR]) / float(self.scalars[BB])) ** 0.5

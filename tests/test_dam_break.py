@@ -64,5 +64,9 @@ def test_dam_break_output_format_and_mass(dam_break_run):
                  "density_iterations", "wall_time"):
         assert name in diagnostics
     assert float(diagnostics.time[-1]) == pytest.approx(2.915, abs=1e-12)
-    assert (diagnostics.dt <= 0.01 + 1e-15).all()
+    cap = params["max_time_step"]["value"]
+    assert (diagnostics.dt <= cap * (1 + 1e-12)).all()
+    # the CFL condition on the speed at the end of the previous step
+    cfl = params["cfl_number"]["value"] * 2 * 0.05 / diagnostics.max_speed.values[:-1]
+    assert (diagnostics.dt.values[1:] <= cfl * (1 + 1e-9)).all()
     assert not list(dam_break_run.rglob(".*.tmp")), "no temporary file may remain"
