@@ -1,6 +1,6 @@
 """Dam break (SPEC section 6) at several particle sizes: cost against accuracy, and SPLisHSPlasH.
 
-    python benchmarks/dam_break.py [--diameters 0.1 0.05 0.025] [--repeats 3] [--reference]
+    python benchmarks/dam_break.py [--diameters 0.1 0.05 0.025] [--repeats 3] [--reference [CAP ...]]
 
 For each particle diameter d it runs lava_taichi (and, with --reference, SPLisHSPlasH 2.19 in a
 subprocess, alternating the two codes) to t = 2.915 s and records particle count, steps, wall
@@ -58,9 +58,10 @@ def run_lava_taichi(d: float, overrides: dict) -> dict:
     }
 
 
-def run_reference(d: float, overrides: dict) -> dict:
+def run_reference(d: float, overrides: dict, max_time_step: float) -> dict:
     """SPLisHSPlasH on its usual cubic lattice of the same particle size and tolerances."""
-    params = lt.resolve(lt.load_script(SCENE).PARAMETERS, {"particle_diameter": d, **overrides})
+    params = lt.resolve(lt.load_script(SCENE).PARAMETERS, {"particle_diameter": d, **overrides,
+                                                          "max_time_step": max_time_step})
     with tempfile.TemporaryDirectory() as work:
         lattice = Path(work) / "fluid.npy"
         np.save(lattice, sampling.cylinder(0.5 * params.column_diameter, params.column_height,
@@ -82,7 +83,8 @@ def run_reference(d: float, overrides: dict) -> dict:
     profile = huppert.measure(positions, result["time"], d, params.density, params.viscosity,
                               params.gravity, params.annulus_width)
     return {
-        "code": "SPLisHSPlasH 2.19", "particle_diameter": d, "particles": result["particles"],
+        "code": f"SPLisHSPlasH 2.19, dt <= {max_time_step:g} s", "particle_diameter": d,
+        "particles": result["particles"],
         "steps": result["steps"], "wall_time": result["wall_time"],
         "time_per_step": result["wall_time"] / (result["steps"] - 1),
         "time_per_simulated_second": result["wall_time"] / result["time"],
@@ -125,7 +127,8 @@ def plot(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
-    for code, marker in (("lava_taichi", "o"), ("SPLisHSPlasH 2.19", "s")):
+    for code in sorted({r["code"] for r in rows}, key=lambda c: c != "lava_taichi"):
+        marker = "o" if code == "lava_taichi" else "s"
         mine = [r for r in rows if r["code"] == code]
         if not mine:
             continue
@@ -153,21 +156,24 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--diameters", type=float, nargs="+", default=[0.1, 0.05, 0.025])
     parser.add_argument("--repeats", type=int, default=1)
-    parser.add_argument("--reference", action="store_true",
-                        help="also run SPLisHSPlasH (pip install pysplishsplash==2.19.0)")
+    parser.add_argument("--reference", type=float, nargs="*", metavar="MAX_TIME_STEP",
+                        help="also run SPLisHSPlasH (pip install pysplishsplash==2.19.0) with "
+                             "these time-step caps (default: 0.005 s as SPEC section 10, and ours)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a lava_taichi parameter for every run")
     parser.add_argument("--output", default="dam_break", help="result file stem")
     args = parser.parse_args()
     overrides = lt.parameters.parse_assignments(args.set)
+    ours = lt.resolve(lt.load_script(SCENE).PARAMETERS, overrides).max_time_step
+    references = [] if args.reference is None else (args.reference or sorted({0.005, ours}))
     runs: dict[tuple, list] = {}
     for _ in range(args.repeats):
         for d in args.diameters:
             runs.setdefault(("lava_taichi", d), []).append(run_lava_taichi(d, overrides))
-            if args.reference:
-                runs.setdefault(("reference", d), []).append(run_reference(d, overrides))
+            for cap in references:
+                runs.setdefault(("reference", cap, d), []).append(run_reference(d, overrides, cap))
     rows = [median_run(v) for v in runs.values()]
-    rows.sort(key=lambda r: (r["particle_diameter"], r["code"]), reverse=True)
+    rows.sort(key=lambda r: (-r["particle_diameter"], r["code"] != "lava_taichi", r["code"]))
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{args.output}.json").write_text(json.dumps(rows, indent=2))
     plot(rows, RESULTS / f"{args.output}.png")

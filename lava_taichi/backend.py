@@ -13,17 +13,23 @@ _PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
 _current: tuple[str, str] | None = None
 
 
-def ensure(arch: str = "cpu", precision: str = "f64") -> None:
-    """Start (or restart) Taichi with the requested backend and default float precision."""
+def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = False) -> None:
+    """Start (or restart) Taichi with the requested backend and default float precision.
+
+    ``deterministic`` runs CPU kernels on one thread, so that floating-point reductions always
+    add in the same order and a run (or a resumed run) repeats bit for bit.
+    """
     global _current
-    if _current == (arch, precision):
+    wanted = (arch, precision, deterministic)
+    if _current == wanted:
         return
     if _current is not None:
         ti.reset()
+    options = {"cpu_max_num_threads": 1} if deterministic and arch == "cpu" else {}
     ti.init(arch=_ARCHS[arch], default_fp=_PRECISIONS[precision], log_level=ti.WARN,
-            offline_cache=True)
-    _current = (arch, precision)
+            offline_cache=True, **options)
+    _current = wanted
 
 
-def current() -> tuple[str, str] | None:
+def current() -> tuple[str, str, bool] | None:
     return _current

@@ -1,7 +1,8 @@
 """Static solids as analytic volume maps: per-particle density, density gradient and friction terms.
 
 Each solid is seen through the half-space tables of ``halfspace``: a plane (floor, box wall)
-directly, a terrain heightfield through its local tangent plane. Where a particle reaches two or
+directly, a terrain heightfield through its local tangent plane (height and gradient
+interpolated bilinearly from the nodes, so the normal is continuous). Where a particle reaches two or
 three mutually perpendicular planes (the edges and corners of a box), inclusion-exclusion with
 the wedge and octant tables makes the sum the integral over the union. For particle i this gives
 
@@ -25,10 +26,19 @@ from .solids import Plane, plane_groups
 class Boundary:
     """Per-particle solid terms for a set of planes, recomputed each step."""
 
-    def __init__(self, planes: list[Plane], state, support_radius: float):
+    def __init__(self, planes: list[Plane], state, support_radius: float, terrain=None):
         self.state = state
         capacity = state.capacity
         self.planes = list(planes)
+        self.has_terrain = terrain is not None
+        if self.has_terrain:
+            fx, fy = terrain.gradients()
+            self.terrain_origin = (terrain.x0, terrain.y0)
+            self.terrain_spacing = (terrain.dx, terrain.dy)
+            self.terrain_shape = terrain.shape
+            # height and its gradient at the nodes, interpolated alike: a continuous normal
+            self.terrain = ti.Vector.field(3, float, terrain.shape)
+            self.terrain.from_numpy(np.ascontiguousarray(np.stack([terrain.z, fx, fy], -1)))
         self.support_radius = support_radius
         pairs, triples = plane_groups(self.planes)
         self.plane_count = len(self.planes)
@@ -101,6 +111,22 @@ class Boundary:
     def distance(self, x, p):
         return (x - self.plane_point[p]).dot(self.plane_normal[p])
 
+    @ti.func
+    def terrain_plane(self, x):
+        """Signed distance to the terrain's local tangent plane, and its upward unit normal."""
+        ny, nx = ti.static(self.terrain_shape)
+        u = ti.math.clamp((x[0] - self.terrain_origin[0]) / self.terrain_spacing[0], 0.0, nx - 1.000001)
+        v = ti.math.clamp((x[1] - self.terrain_origin[1]) / self.terrain_spacing[1], 0.0, ny - 1.000001)
+        j = ti.cast(ti.floor(u), ti.i32)
+        i = ti.cast(ti.floor(v), ti.i32)
+        a = u - j
+        b = v - i
+        f = ((1 - a) * (1 - b) * self.terrain[i, j] + a * (1 - b) * self.terrain[i, j + 1]
+             + (1 - a) * b * self.terrain[i + 1, j] + a * b * self.terrain[i + 1, j + 1])
+        lift = ti.sqrt(1.0 + f[1] * f[1] + f[2] * f[2])
+        normal = ti.Vector([-f[1], -f[2], 1.0]) / lift
+        return (x[2] - f[0]) / lift, normal
+
     @ti.kernel
     def compute(self, n: ti.i32):
         x = ti.static(self.state.x)
@@ -112,6 +138,14 @@ class Boundary:
             for p in range(self.plane_count):
                 normal = self.plane_normal[p]
                 s = self.distance(x[i], p)
+                if s < r:
+                    v, slope, g_t, g_n = self.lookup(s)
+                    psi += v
+                    grad += slope * normal
+                    nn = normal.outer_product(normal)
+                    friction += g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn
+            if ti.static(self.has_terrain):
+                s, normal = self.terrain_plane(x[i])
                 if s < r:
                     v, slope, g_t, g_n = self.lookup(s)
                     psi += v
@@ -148,10 +182,17 @@ class Boundary:
         x, v = ti.static(self.state.x, self.state.v)
         for p in range(self.plane_count):
             normal = self.plane_normal[p]
-            s = (x[i] - self.plane_point[p]).dot(normal)
-            if s < 0.0:
-                x[i] -= s * normal
-                vn = v[i].dot(normal)
-                if vn < 0.0:
-                    v[i] -= vn * normal
-                self.pushed_out[None] += 1
+            self.return_to_surface(i, (x[i] - self.plane_point[p]).dot(normal), normal)
+        if ti.static(self.has_terrain):
+            s, normal = self.terrain_plane(x[i])
+            self.return_to_surface(i, s, normal)
+
+    @ti.func
+    def return_to_surface(self, i, s, normal):
+        x, v = ti.static(self.state.x, self.state.v)
+        if s < 0.0:
+            x[i] -= s * normal
+            vn = v[i].dot(normal)
+            if vn < 0.0:
+                v[i] -= vn * normal
+            self.pushed_out[None] += 1

@@ -12,13 +12,29 @@ from .scene import load_script
 
 
 def _run(args) -> int:
+    if args.resume:
+        from .runner import resume
+
+        simulation = resume(args.resume, progress=not args.quiet)
+        print(f"resumed: {simulation.steps} steps to t = {simulation.time:g} s; output in "
+              f"{args.resume}")
+        return 0
+    if not args.scene:
+        raise ValueError("give a scene script, or --resume DIR")
     script = load_script(args.scene)
-    params = parameters.resolve(script.PARAMETERS, parameters.parse_assignments(args.set))
+    overrides = parameters.parse_assignments(args.set)
+    if args.preset:
+        presets = getattr(script, "PRESETS", {})
+        if args.preset not in presets:
+            raise ValueError(f"scene {args.scene} has no preset {args.preset!r}; it has: "
+                             f"{', '.join(presets) or 'none'}")
+        overrides = {**presets[args.preset], **overrides}
+    params = parameters.resolve(script.PARAMETERS, overrides)
     scene = script.build(params)
     out = Path(args.out) if args.out else Path("runs") / Path(args.scene).stem
     from .runner import run  # imports Taichi: only after the parameters are valid
 
-    simulation = run(scene, out, progress=not args.quiet)
+    simulation = run(scene, out, progress=not args.quiet, script=args.scene, overrides=overrides)
     if hasattr(script, "report"):
         script.report(simulation, out)
     print(f"{simulation.steps} steps to t = {simulation.time:g} s; output in {out}")
@@ -30,18 +46,135 @@ def _parameters(args) -> int:
     return 0
 
 
+def _vector(text: str) -> tuple[float, float, float]:
+    values = tuple(float(v) for v in text.split(","))
+    if len(values) != 3:
+        raise ValueError(f"expected three comma-separated numbers, got {text!r}")
+    return values
+
+
+def _slice_plane(args, first_snapshot):
+    """The slice plane of the command line, or the default one through vent or lava centre."""
+    from .render import run_info
+    from .output import RunDirectory
+    from .slicing import SlicePlane, default_plane
+
+    info = run_info(RunDirectory(args.run))
+    thickness = args.slab or 2.0 * info.get("particle_diameter", 0.05)
+    if args.plane_point or args.plane_normal:
+        if not (args.plane_point and args.plane_normal):
+            raise ValueError("--plane-point and --plane-normal go together")
+        return SlicePlane(_vector(args.plane_point), _vector(args.plane_normal), thickness)
+    return default_plane(first_snapshot, thickness, info.get("vent"))
+
+
+def _render(args) -> int:
+    from .output import RunDirectory, read_snapshot
+    from .render import render_run
+
+    plane = None
+    if args.slice:
+        plane = _slice_plane(args, read_snapshot(RunDirectory(args.run).snapshot_paths()[0]))
+    width, height = (int(v) for v in args.size.lower().split("x"))
+    result = render_run(args.run, args.out, args.field, args.view, (width, height), plane,
+                        movie=not args.no_movie, workers=args.workers, progress=not args.quiet)
+    print(f"{len(result['frames'])} frames coloured by {result['field']} "
+          f"({result['clim'][0]:.3g} to {result['clim'][1]:.3g})"
+          + (f"; movie {result['movie']}" if "movie" in result else ""))
+    for name, error in result["failures"].items():
+        print(f"lava-taichi: {name} not rendered: {error}", file=sys.stderr)
+    return 1 if result["failures"] else 0
+
+
+def _slice(args) -> int:
+    from .output import RunDirectory, read_snapshot, write_dataset
+    from .slicing import analyse, default_threshold, plot_analysis
+
+    directory = RunDirectory(args.run)
+    paths = directory.snapshot_paths()
+    if not paths:
+        raise ValueError(f"{directory.path} holds no snapshots")
+    path = paths[-1] if args.snapshot is None else directory.snapshots / f"{args.snapshot:06d}.nc"
+    ds = read_snapshot(path)
+    field = args.field or ("crystal_fraction" if "crystal_fraction" in ds else "viscosity")
+    if field not in ds:
+        raise ValueError(f"the run has no field {field!r}")
+    params = directory.params()
+    threshold = default_threshold(ds, field, params) if args.threshold is None else args.threshold
+    plane = _slice_plane(args, ds)
+    result = analyse(ds, plane, field, threshold, params["particle_diameter"]["value"])
+    out = Path(args.out) if args.out else directory.path / "slices"
+    out.mkdir(parents=True, exist_ok=True)
+    write_dataset(result, out / f"slice_{path.stem}.nc")
+    plot_analysis(result, out / f"slice_{path.stem}.png")
+    if result.attrs["has_carapace"]:
+        flanks = result.carapace_thickness.where(abs(result.angle) <= 60).mean()
+        print(f"carapace thickness over the flanks (|angle| <= 60 deg): {float(flanks):.3g} m; "
+              f"core half-width {result.attrs['core_half_width']:.3g} m")
+    else:
+        print(f"no carapace: every particle of the slice is on one side of {field} = {threshold:g}")
+    print(f"results in {out}")
+    return 0
+
+
+def _export(args) -> int:
+    from .export import export_vtk
+
+    print(f"ParaView collection: {export_vtk(args.run, args.out)}")
+    return 0
+
+
+def _add_slice_options(parser) -> None:
+    parser.add_argument("--plane-point", metavar="X,Y,Z", help="a point of the slice plane (m)")
+    parser.add_argument("--plane-normal", metavar="NX,NY,NZ", help="normal of the slice plane")
+    parser.add_argument("--slab", type=float, help="slab thickness (m; default 2 particle diameters)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lava-taichi", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="run a scene script")
-    run.add_argument("scene", help="path to a scene script, e.g. scenes/dam_break.py")
+    run.add_argument("scene", nargs="?", help="path to a scene script, e.g. scenes/dam_break.py")
     run.add_argument("--out", help="output folder (default runs/SCENE)")
+    run.add_argument("--preset", help="a named set of parameters of the scene, e.g. preview")
+    run.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint")
     run.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                      help="override a parameter (repeatable)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=_run)
     table = commands.add_parser("parameters", help="print every parameter with unit and range")
     table.set_defaults(handler=_parameters)
+
+    render = commands.add_parser("render", help="render a run's snapshots offscreen")
+    render.add_argument("run", help="run directory")
+    render.add_argument("--out", help="output folder (default DIR/renders)")
+    render.add_argument("--field", help="crystal_fraction (default where present), viscosity, "
+                        "age, speed, height")
+    render.add_argument("--view", default="oblique", help="oblique, top or side")
+    render.add_argument("--size", default="1200x800", help="image size WIDTHxHEIGHT (pixels)")
+    render.add_argument("--slice", action="store_true", help="render only a slab of particles")
+    _add_slice_options(render)
+    render.add_argument("--no-movie", action="store_true", help="frames only")
+    render.add_argument("--workers", type=int, help="rendering processes (default: cores)")
+    render.add_argument("--quiet", action="store_true")
+    render.set_defaults(handler=_render)
+
+    slice_ = commands.add_parser("slice", help="carapace and core of a dome or tube in a slice")
+    slice_.add_argument("run", help="run directory")
+    slice_.add_argument("--snapshot", type=int, help="snapshot index (default: the last)")
+    slice_.add_argument("--field", help="crystal_fraction (default where present) or viscosity")
+    slice_.add_argument("--threshold", type=float, help="carapace threshold (crystal fraction, "
+                        "or log10 Pa s; default: midway between phi0 and phi_eq, or the middle "
+                        "of log10 mu)")
+    slice_.add_argument("--out", help="output folder (default DIR/slices)")
+    _add_slice_options(slice_)
+    slice_.set_defaults(handler=_slice)
+
+    export = commands.add_parser("export", help="export a run for other tools")
+    export.add_argument("run", help="run directory")
+    export.add_argument("--format", choices=("vtk",), default="vtk")
+    export.add_argument("--out", help="output folder (default DIR/vtk)")
+    export.set_defaults(handler=_export)
     return parser
 
 
@@ -50,8 +183,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.handler(args)
     except (ParameterError, FileNotFoundError, ValueError, RuntimeError) as error:
-        print(f"lava-taichi: error: {error}", file=sys.stderr)
-        return 2
+        interrupted = type(error).__name__ == "RunInterrupted"
+        print(f"lava-taichi: {'' if interrupted else 'error: '}{error}", file=sys.stderr)
+        return 130 if interrupted else 2
 
 
 def run_script(path: str) -> None:

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 
 from . import huppert
-from .render import render_snapshot
 
 
 def measure(simulation) -> huppert.Profile:
@@ -52,7 +51,12 @@ def write_report(simulation, out) -> dict:
     }
     (out / "dam_break.json").write_text(json.dumps(summary, indent=2))
     plot_profile(profile, out / "profile.png")
-    render_snapshot(simulation.dataset(), out / "final_state.png", field="speed")
+    from .output import RunDirectory
+    from .render import frame_for, render_dataset, run_info
+
+    final = simulation.dataset()
+    render_dataset(final, frame_for([final], "height", run_info(RunDirectory(out))),
+                   out / "final_state.png")
     print(f"front {profile.front:.3f} m (R_N {profile.front_analytic:.3f} m, "
           f"{100 * profile.front_error:+.2f} %), profile error {100 * profile.profile_error:.2f} %")
     return summary

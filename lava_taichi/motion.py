@@ -1,27 +1,55 @@
-"""Explicit parts of the step: gravity, advection (eq. 9), keeping particles out of solids and
-the per-step reductions (max speed, kinetic energy, the first non-finite particle)."""
+"""Explicit parts of the step: gravity, the inflow of vents, advection (eq. 9), keeping
+particles out of solids, marking those that left the domain, and the per-step reductions (max
+speed, kinetic energy, the first non-finite particle)."""
 
+import math
 
 import taichi as ti
 
 
 @ti.data_oriented
 class Motion:
-    def __init__(self, state, boundary, gravity: float, mass: float):
+    def __init__(self, state, boundary, gravity: float, mass: float, domain=None,
+                 inflow: bool = False):
         self.state = state
         self.boundary = boundary
         self.gravity = gravity
         self.mass = mass
+        # (x_min, x_max, y_min, y_max, z_min): particles outside are removed; None: no bounds
+        self.domain = tuple(domain) if domain is not None else (-math.inf, math.inf, -math.inf,
+                                                                 math.inf, -math.inf)
+        self.inflow = inflow
+        if inflow:  # vents prescribe the velocity of fresh lava until it leaves the inflow region
+            self.hold_until = ti.field(float, state.capacity)
+            self.hold_velocity = ti.Vector.field(3, float, state.capacity)
+            state.register("hold_until", self.hold_until)
+            state.register("hold_velocity", self.hold_velocity)
         self.max_speed = ti.field(ti.f64, ())
         self.fastest = ti.field(ti.i32, ())
         self.kinetic_energy = ti.field(ti.f64, ())
         self.bad = ti.field(ti.i32, ())
 
     @ti.kernel
-    def _advect_and_measure(self, n: ti.i32, dt: float):
+    def hold(self, start: ti.i32, stop: ti.i32, until: float, vx: float, vy: float, vz: float):
+        """Particles [start, stop) keep velocity (vx, vy, vz) until time ``until``."""
+        for i in range(start, stop):
+            self.hold_until[i] = until
+            self.hold_velocity[i] = ti.Vector([vx, vy, vz])
+            self.state.v[i] = ti.Vector([vx, vy, vz])
+
+    @ti.kernel
+    def _advect_and_measure(self, n: ti.i32, dt: float, t: float):
+        x_min, x_max, y_min, y_max, z_min = ti.static(self.domain)
         for i in range(n):
+            if ti.static(self.inflow):
+                if t < self.hold_until[i]:
+                    self.state.v[i] = self.hold_velocity[i]
             self.state.x[i] += dt * self.state.v[i]
             self.boundary.push_out(i)
+            p = self.state.x[i]
+            inside = (p[0] >= x_min and p[0] <= x_max and p[1] >= y_min and p[1] <= y_max
+                      and p[2] >= z_min)
+            self.state.alive[i] = 1 if inside else 0
         self.max_speed[None] = 0.0
         self.kinetic_energy[None] = 0.0
         self.bad[None] = n
@@ -40,10 +68,10 @@ class Motion:
                 self.fastest[None] = i
         self.max_speed[None] = ti.sqrt(self.max_speed[None])
 
-    def advect(self, n: int, dt: float) -> tuple[float, float, int, int]:
-        """Move the particles by dt; return (max speed, kinetic energy, index of the fastest
-        particle, index of the first with a non-finite position or velocity, or -1)."""
-        self._advect_and_measure(n, dt)
+    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int, int]:
+        """Move the particles from time t by dt; return (max speed, kinetic energy, index of the
+        fastest particle, index of the first with a non-finite position or velocity, or -1)."""
+        self._advect_and_measure(n, dt, t)
         bad = int(self.bad[None])
         return (float(self.max_speed[None]), float(self.kinetic_energy[None]),
                 int(self.fastest[None]), -1 if bad >= n else bad)

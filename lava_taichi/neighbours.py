@@ -57,8 +57,8 @@ class NeighbourGrid:
         self.support_radius = support_radius
         self.max_neighbours = max_neighbours
         self.table_capacity = _next_power_of_two(max(2 * capacity, _BLOCK))
-        self.bucket_count = ti.field(ti.i32, self.table_capacity)
-        self.bucket_start = ti.field(ti.i32, self.table_capacity + 1)
+        self.bucket_count = ti.field(ti.i32, self.table_capacity + 1)  # + one for removed
+        self.bucket_start = ti.field(ti.i32, self.table_capacity + 2)
         self.block_sum = ti.field(ti.i32, self.table_capacity // _BLOCK + 1)
         self.bucket = ti.field(ti.i32, capacity)
         self.rank = ti.field(ti.i32, capacity)
@@ -74,11 +74,13 @@ class NeighbourGrid:
     def table_size(self, n: int) -> int:
         return min(self.table_capacity, _next_power_of_two(max(2 * n, _BLOCK)))
 
-    def sort(self, x, n: int) -> None:
-        """Fill ``order`` (new index -> old index) so that particles are grouped by bucket."""
+    def sort(self, x, alive, n: int) -> int:
+        """Fill ``order`` (new index -> old index) so that particles are grouped by bucket, the
+        particles with ``alive[i] == 0`` last; return how many are alive."""
         size = self.table_size(n)
-        self._count_and_sum(x, n, size - 1, 1.0 / self.support_radius, size)
+        self._count_and_sum(x, alive, n, size - 1, 1.0 / self.support_radius, size)
         self._scatter(n, size)
+        return int(self.bucket_start[size])
 
     def forget_order(self, n: int) -> None:
         """The state was permuted by ``order``: sorted slots are now particle indices."""
@@ -91,21 +93,23 @@ class NeighbourGrid:
         return int(self.most_found[None])
 
     @ti.kernel
-    def _count_and_sum(self, x: ti.template(), n: ti.i32, mask: ti.i32, inv_r: ti.f64,
-                       size: ti.i32):
-        """Count particles per bucket, then a two-level exclusive prefix sum of the counts."""
-        for k in range(size):
+    def _count_and_sum(self, x: ti.template(), alive: ti.template(), n: ti.i32, mask: ti.i32,
+                       inv_r: ti.f64, size: ti.i32):
+        """Count particles per bucket (removed ones in an extra last bucket), then a two-level
+        exclusive prefix sum of the counts."""
+        for k in range(size + 1):
             self.bucket_count[k] = 0
         for i in range(n):
             cell = cell_of(x[i], inv_r)
-            b = bucket_of(hash_of(cell), mask)
+            b = bucket_of(hash_of(cell), mask) if alive[i] else size
             self.tag[i] = cell_tag(cell)
             self.bucket[i] = b
             self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
-        blocks = (size + _BLOCK - 1) // _BLOCK
+        entries = size + 1
+        blocks = (entries + _BLOCK - 1) // _BLOCK
         for b in range(blocks):
             total = 0
-            for k in range(b * _BLOCK, ti.min((b + 1) * _BLOCK, size)):
+            for k in range(b * _BLOCK, ti.min((b + 1) * _BLOCK, entries)):
                 c = self.bucket_count[k]
                 self.bucket_start[k] = total
                 total += c
@@ -116,8 +120,8 @@ class NeighbourGrid:
                 s = self.block_sum[b]
                 self.block_sum[b] = running
                 running += s
-            self.bucket_start[size] = running
-        for k in range(size):
+            self.bucket_start[entries] = running
+        for k in range(entries):
             self.bucket_start[k] += self.block_sum[k // _BLOCK]
 
     @ti.kernel

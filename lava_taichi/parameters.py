@@ -168,11 +168,17 @@ _DECLARATIONS = [
        kind=str),
     _p("precision", "", "f64", "floating-point precision of the particle state and solvers",
        "solver", choices=("f32", "f64"), kind=str),
+    _p("deterministic", "", False, "run CPU kernels on one thread so that runs and resumed runs "
+       "repeat bit for bit (slower)", "solver", kind=bool),
     # --- run control --------------------------------------------------------------------------
     _p("end_time", "s", 1.0, "simulated time at which the run stops (a snapshot is taken "
        "exactly then)", "run", low=0.0, low_open=True),
     _p("snapshot_interval", "s", 0.5, "simulated time between snapshots", "run", low=0.0,
        low_open=True),
+    _p("checkpoint_interval", "s", 600.0, "wall-clock time between checkpoints (0: only at the "
+       "end and on interruption)", "run", low=0.0),
+    _p("render_every", "", 0, "render every n-th snapshot to DIR/renders/ when the run ends "
+       "(0: none)", "run", low=0, kind=int),
     # --- dam break (SPEC section 6) -----------------------------------------------------------
     _p("column_height", "m", 1.0, "height of the fluid cylinder", "dam break", low=0.0,
        low_open=True),
@@ -182,6 +188,27 @@ _DECLARATIONS = [
        "dam break", low=0.0, low_open=True),
     _p("annulus_width", "m", 0.1, "width of the annuli over which column height is measured",
        "dam break", low=0.0, low_open=True),
+    # --- vents and terrain (SPEC sections 4 and 7) ----------------------------------------------
+    _p("vent_x", "m", 0.0, "x of the vent centre (in the terrain's own coordinates)", "vent"),
+    _p("vent_y", "m", 0.0, "y of the vent centre (in the terrain's own coordinates)", "vent"),
+    _p("vent_radius", "m", 15.0, "radius of the circular vent", "vent", low=0.0, low_open=True),
+    _p("vent_velocity", "m s^-1", 0.1, "u_c, velocity of lava through the vent (flux = u_c "
+       "pi vent_radius^2)", "vent", low=0.0, low_open=True),
+    _p("slope_angle", "degree", 10.0, "tilt of the plane the vent sits in (0 = horizontal)",
+       "vent", low=0.0, high=60.0),
+    _p("domain_half_width", "m", 1000.0, "half width of the terrain window kept around the "
+       "vent; lava leaving it is removed and counted", "vent", low=0.0, low_open=True),
+    _p("terrain_size", "m", 8000.0, "edge length of the synthetic terrain map", "terrain",
+       low=0.0, low_open=True),
+    _p("terrain_cell", "m", 20.0, "grid spacing of the synthetic terrain", "terrain", low=0.0,
+       low_open=True),
+    _p("terrain_relief", "m", 800.0, "height scale of the synthetic volcano", "terrain", low=0.0,
+       low_open=True),
+    _p("terrain_roughness", "", 0.08, "small-scale roughness relative to the relief", "terrain",
+       low=0.0, high=1.0),
+    _p("terrain_seed", "", 1, "random seed of the synthetic terrain", "terrain", low=0, kind=int),
+    _p("dem", "", "", "path of a DEM raster: ESRI ASCII grid (.asc), GeoTIFF or netCDF", "terrain",
+       kind=str),
     # --- test geometries ------------------------------------------------------------------------
     _p("box_size", "m", 0.5, "inner edge length of the square box holding a resting pool",
        "test geometries", low=0.0, low_open=True),

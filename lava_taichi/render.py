@@ -1,33 +1,57 @@
-"""Offscreen pyvista renders of particle snapshots (software rendering works without a display)."""
+"""Offscreen pyvista renders of a run's snapshots: frames, sliced cross-sections and movies.
+
+Renders read snapshots only (no Taichi), so a run can be rendered later or elsewhere. Particles
+are shaded spheres of the particle diameter, coloured by a field with one colour range for the
+whole sequence; the solids of the run (``solids.json``) are drawn as shaded surfaces and the vent
+is marked. The camera frames the lava over the whole sequence and stays fixed.
+"""
 
 from __future__ import annotations
 
+import json
 import os
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-FIELD_LABELS = {
-    "speed": "speed (m s-1)",
-    "viscosity": "log10 viscosity (Pa s)",
-    "crystal_fraction": "crystal fraction",
-    "age": "age (s)",
-    "height": "height (m)",
+from .output import RunDirectory, RunDirectoryError, read_snapshot
+from .slicing import SlicePlane, slab_mask
+
+FIELDS = {
+    # name: (label with unit, colour map: dark = high for crystal content as in the paper)
+    "crystal_fraction": ("crystal fraction", "bone_r"),
+    "viscosity": ("log10 viscosity (Pa s)", "magma_r"),
+    "age": ("age (s)", "viridis"),
+    "speed": ("speed (m/s)", "inferno"),
+    "height": ("height (m)", "cividis"),
 }
+VIEWS = ("oblique", "top", "side")
 
 
-def field_values(ds: xr.Dataset, field: str) -> np.ndarray:
-    """Per-particle values of a colouring field (derived ones included)."""
-    if field == "speed":
+class RenderError(ValueError):
+    """A render request the run cannot satisfy (missing field, empty slice, no snapshot)."""
+
+
+def default_field(ds: xr.Dataset) -> str:
+    return "crystal_fraction" if "crystal_fraction" in ds else "speed"
+
+
+def field_values(ds: xr.Dataset, name: str) -> np.ndarray:
+    """Per-particle values of a colouring field (derived speed and height included)."""
+    if name == "speed":
         return np.linalg.norm(ds["velocity"].values, axis=1)
-    if field == "height":
+    if name == "height":
         return ds["position"].values[:, 2]
-    if field not in ds:
-        raise KeyError(f"the snapshot has no field {field!r}; it has: "
-                       f"{', '.join(sorted(list(ds.data_vars) + ['speed', 'height']))}")
-    values = ds[field].values
-    return np.log10(values) if field == "viscosity" else values
+    if name not in ds:
+        available = sorted(set(ds.data_vars) - {"position", "velocity", "id", "time"}
+                           | {"speed", "height"})
+        raise RenderError(f"the run has no field {name!r}; it has: {', '.join(available)}")
+    values = ds[name].values
+    return np.log10(values) if name == "viscosity" else values
 
 
 def _pyvista():
@@ -40,28 +64,209 @@ def _pyvista():
     return pv
 
 
-def render_snapshot(ds: xr.Dataset, path: str | Path, field: str = "speed",
-                    window_size=(1200, 800), clim=None, floor_size: float | None = None) -> Path:
-    """Render the particles of ``ds`` as shaded spheres over the floor z = 0 to a PNG."""
+@dataclass
+class Frame:
+    """Everything fixed over a sequence: field, colour range, camera, solids, slab."""
+
+    field: str
+    clim: tuple[float, float]
+    bounds: np.ndarray  # (2, 3) box framing the lava over the sequence
+    particle_diameter: float
+    view: str = "oblique"
+    window_size: tuple[int, int] = (1200, 800)
+    planes: list = field(default_factory=list)
+    vent: dict | None = None
+    slice_plane: SlicePlane | None = None
+
+    def camera(self):
+        lo, hi = self.bounds
+        centre = 0.5 * (lo + hi)
+        size = float(max(np.max(hi - lo), 10 * self.particle_diameter))
+        if self.slice_plane is not None:
+            n = np.asarray(self.slice_plane.normal)
+            return [tuple(centre + 1.6 * size * n), tuple(centre), (0, 0, 1)]
+        if self.view == "top":
+            return [tuple(centre + (0, 0, 1.8 * size)), tuple(centre), (0, 1, 0)]
+        if self.view == "side":
+            return [tuple(centre + (0, -1.8 * size, 0.15 * size)), tuple(centre), (0, 0, 1)]
+        return [tuple(centre + np.array([0.9, -1.4, 0.9]) * size), tuple(centre), (0, 0, 1)]
+
+
+def frame_for(datasets: list[xr.Dataset], field_name: str | None, run_info: dict,
+              view: str = "oblique", window_size=(1200, 800),
+              slice_plane: SlicePlane | None = None) -> Frame:
+    """A Frame whose colour range and camera cover every dataset of the sequence."""
+    if view not in VIEWS:
+        raise RenderError(f"view must be one of {', '.join(VIEWS)}, not {view!r}")
+    name = field_name or default_field(datasets[0])
+    values = [field_values(ds, name) for ds in datasets]
+    lows = [v.min() for v in values if v.size]
+    highs = [v.max() for v in values if v.size]
+    if not lows:
+        raise RenderError("the snapshots hold no particles")
+    clim = (float(min(lows)), float(max(highs)))
+    if clim[0] == clim[1]:
+        clim = (clim[0] - 0.5, clim[1] + 0.5) if clim[0] == 0 else \
+            (clim[0] * 0.99, clim[1] * 1.01) if clim[0] > 0 else (clim[0] * 1.01, clim[1] * 0.99)
+    positions = np.concatenate([ds["position"].values for ds in datasets])
+    d = float(datasets[0].attrs.get("particle_diameter", run_info.get("particle_diameter", 0.05)))
+    bounds = np.stack([positions.min(0) - d, positions.max(0) + d])
+    return Frame(name, clim, bounds, d, view, tuple(window_size), run_info.get("planes", []),
+                 run_info.get("vent"), slice_plane)
+
+
+def render_dataset(ds: xr.Dataset, frame: Frame, path: str | Path) -> Path:
+    """Render one snapshot with a fixed Frame to a PNG."""
     pv = _pyvista()
     positions = ds["position"].values
-    values = field_values(ds, field)
-    cloud = pv.PolyData(positions)
-    cloud[field] = values
-    d = float(ds.attrs.get("particle_diameter", 0.05))
-    plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
+    values = field_values(ds, frame.field)
+    if frame.slice_plane is not None:
+        keep = slab_mask(positions, frame.slice_plane)
+        if not keep.any():
+            raise RenderError(f"the slice {frame.slice_plane} holds no particle at "
+                              f"t = {float(ds['time']):g} s")
+        positions, values = positions[keep], values[keep]
+    label, cmap = FIELDS.get(frame.field, (frame.field, "viridis"))
+    plotter = pv.Plotter(off_screen=True, window_size=list(frame.window_size))
     plotter.set_background("white")
-    extent = float(floor_size or 1.2 * np.abs(positions[:, :2]).max() + 2 * d)
-    plotter.add_mesh(pv.Plane(center=(0, 0, 0), direction=(0, 0, 1), i_size=2 * extent,
-                              j_size=2 * extent), color="#b8b2a7", ambient=0.3)
-    plotter.add_mesh(cloud, scalars=field, render_points_as_spheres=True, point_size=max(3, 6),
-                     cmap="inferno", clim=clim,
-                     scalar_bar_args={"title": FIELD_LABELS.get(field, field), "color": "black"})
-    plotter.add_text(f"t = {float(ds['time']):.3f} s", color="black", font_size=12)
-    plotter.camera_position = [(1.6 * extent, -2.0 * extent, 1.3 * extent), (0, 0, 0.1 * extent),
-                               (0, 0, 1)]
+    _add_solids(plotter, pv, frame)
+    cloud = pv.PolyData(positions)
+    cloud[label] = values
+    actor = plotter.add_mesh(cloud, scalars=label, style="points_gaussian", emissive=False,
+                             render_points_as_spheres=True, cmap=cmap, clim=frame.clim,
+                             scalar_bar_args={"title": label, "color": "black",
+                                              "vertical": False, "fmt": "%.3g"})
+    actor.mapper.scale_factor = 0.5 * frame.particle_diameter
+    if frame.vent:
+        _add_vent(plotter, pv, frame)
+    plotter.add_text(f"t = {_format_time(float(ds['time']))}", color="black", font_size=11)
+    plotter.camera_position = frame.camera()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    plotter.screenshot(str(path))
+    temporary = path.with_name(f".{path.name}.tmp.png")
+    plotter.screenshot(str(temporary))
     plotter.close()
+    os.replace(temporary, path)
+    return path
+
+
+def _format_time(t: float) -> str:
+    if t >= 2 * 86400:
+        return f"{t / 86400:.2f} d"
+    if t >= 2 * 3600:
+        return f"{t / 3600:.2f} h"
+    return f"{t:.3f} s"
+
+
+def _add_solids(plotter, pv, frame: Frame) -> None:
+    lo, hi = frame.bounds
+    extent = hi - lo
+    centre = 0.5 * (lo + hi)
+    for plane in frame.planes:
+        normal = np.asarray(plane["normal"], dtype=float)
+        point = np.asarray(plane["point"], dtype=float)
+        if abs(normal[2]) < 0.5 and frame.view != "top" and frame.slice_plane is None:
+            continue  # vertical walls would hide the lava; the floor frames it
+        foot = centre - ((centre - point) @ normal) * normal
+        size = 1.6 * float(np.max(extent[:2]))
+        surface = pv.Plane(center=foot, direction=normal, i_size=size, j_size=size,
+                           i_resolution=1, j_resolution=1)
+        plotter.add_mesh(surface, color="#9c8f7f", ambient=0.25, diffuse=0.8, specular=0.0)
+
+
+def _add_vent(plotter, pv, frame: Frame) -> None:
+    vent = frame.vent
+    disc = pv.Disc(center=(vent["x"], vent["y"], vent.get("z", 0.0) + 0.01 * frame.particle_diameter),
+                   inner=0.0, outer=vent["radius"], normal=(0, 0, 1), c_res=48)
+    plotter.add_mesh(disc, color="#d62728", opacity=0.8)
+
+
+# --- sequences ------------------------------------------------------------------------------
+def run_info(directory: RunDirectory) -> dict:
+    """What a renderer needs from the run folder besides snapshots: solids, vent, diameter."""
+    info = {}
+    solids = directory.path / "solids.json"
+    if solids.is_file():
+        info.update(json.loads(solids.read_text()))
+    if (directory.path / "params.json").is_file():
+        params = directory.params()
+        info["particle_diameter"] = params.get("particle_diameter", {}).get("value", 0.05)
+    return info
+
+
+def _render_job(job) -> tuple[str, str | None]:
+    path, frame, out = job
+    try:
+        render_dataset(read_snapshot(path), frame, out)
+        return str(out), None
+    except (RenderError, RunDirectoryError) as error:
+        return str(out), str(error)
+
+
+def render_run(run: str | Path, out: str | Path | None = None, field_name: str | None = None,
+               view: str = "oblique", window_size=(1200, 800), slice_plane: SlicePlane | None = None,
+               movie: bool = True, workers: int | None = None, progress: bool = True,
+               fps: int = 10) -> dict:
+    """Render every readable snapshot of a run; a bad snapshot is reported, the rest render."""
+    from tqdm import tqdm
+
+    directory = RunDirectory(run)
+    paths = directory.snapshot_paths()
+    if not paths:
+        raise RenderError(f"{directory.path} holds no snapshots")
+    out = Path(out) if out else directory.path / "renders"
+    readable, failures = [], {}
+    for p in paths:
+        try:
+            readable.append((p, read_snapshot(p)))
+        except RunDirectoryError as error:
+            failures[p.name] = str(error)
+    if not readable:
+        raise RenderError(f"no snapshot of {directory.path} can be read: {failures}")
+    info = run_info(directory)
+    frame = frame_for([ds for _, ds in readable], field_name, info, view, window_size, slice_plane)
+    suffix = "_slice" if slice_plane is not None else ""
+    jobs = [(p, frame, out / f"{p.stem}{suffix}.png") for p, _ in readable]
+    workers = workers or min(len(jobs), os.cpu_count() or 1)
+    written = []
+    with tqdm(total=len(jobs), unit="frame", disable=not progress) as bar:
+        if workers > 1 and len(jobs) > 1:
+            with ProcessPoolExecutor(workers) as pool:
+                for name, error in pool.map(_render_job, jobs):
+                    _collect(name, error, written, failures)
+                    bar.update()
+        else:
+            for job in jobs:
+                _collect(*_render_job(job), written, failures)
+                bar.update()
+    result = {"frames": written, "failures": failures, "field": frame.field,
+              "clim": frame.clim}
+    if movie and len(written) > 1:
+        result["movie"] = str(write_movie([Path(w) for w in written],
+                                          out / f"movie{suffix}", fps))
+    return result
+
+
+def _collect(name, error, written, failures):
+    if error is None:
+        written.append(name)
+    else:
+        failures[Path(name).name] = error
+        warnings.warn(f"{name}: {error}", stacklevel=2)
+
+
+def write_movie(frames: list[Path], stem: Path, fps: int = 10) -> Path:
+    """MP4 through imageio-ffmpeg; a GIF when no ffmpeg can be found."""
+    import imageio.v2 as imageio
+
+    images = [imageio.imread(f) for f in frames]
+    try:
+        path = stem.with_suffix(".mp4")
+        with imageio.get_writer(path, fps=fps, codec="libx264", quality=8,
+                                macro_block_size=8) as writer:
+            for image in images:
+                writer.append_data(image[:, :, :3])
+    except (ImportError, RuntimeError, OSError):
+        path = stem.with_suffix(".gif")
+        imageio.mimsave(path, images, duration=1.0 / fps)
     return path

@@ -73,13 +73,13 @@ class Rheology:
         self.fields = {}
         if self.law in ("age", "crystal"):
             self.age = ti.field(float, state.capacity)
-            state.register(self.age)
+            state.register("age", self.age)
             self.fields["age"] = self.age
         if self.law == "age":
             self.rate = params.viscosity_rate
         if self.law == "crystal":
             self.phi = ti.field(float, state.capacity)
-            state.register(self.phi)
+            state.register("crystal_fraction", self.phi)
             self.fields["crystal_fraction"] = self.phi
             self.phi_initial = params.crystal_fraction_initial
             self.phi_equilibrium = params.crystal_fraction_equilibrium

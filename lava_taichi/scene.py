@@ -14,17 +14,28 @@ from types import ModuleType
 
 import numpy as np
 
-from .solids import Plane
+from .emitter import Vent
 from .parameters import Params
+from .solids import Plane
+from .terrain import Heightfield
 
 
 @dataclass
 class Scene:
+    """Parameters, initial fluid, solids (planes, a terrain), vents and the domain.
+
+    ``domain = (x_min, x_max, y_min, y_max, z_min)``: particles leaving it are removed and
+    counted (a terrain scene's domain is its map window).
+    """
+
     name: str
     params: Params
     positions: np.ndarray
     velocities: np.ndarray | None = None
     planes: list[Plane] = field(default_factory=list)
+    terrain: Heightfield | None = None
+    vents: list[Vent] = field(default_factory=list)
+    domain: tuple[float, float, float, float, float] | None = None
     capacity: int | None = None
 
     def __post_init__(self):
@@ -34,14 +45,46 @@ class Scene:
         self.velocities = np.ascontiguousarray(self.velocities, dtype=np.float64).reshape(-1, 3)
         if self.velocities.shape != self.positions.shape:
             raise ValueError("velocities must have the shape of positions")
-        if len(self.positions) == 0:
-            raise ValueError(f"scene {self.name!r} holds no fluid particles: check its "
-                             "geometry against particle_diameter")
+        if len(self.positions) == 0 and not self.vents:
+            raise ValueError(f"scene {self.name!r} holds no fluid particles and no vent: check "
+                             "its geometry against particle_diameter")
+        if self.terrain is not None and self.domain is None:
+            x_min, x_max, y_min, y_max = self.terrain.bounds
+            self.domain = (x_min, x_max, y_min, y_max, float(self.terrain.z.min()) - 100.0)
+        for vent in self.vents:
+            if self.terrain is not None and not self.terrain.contains(vent.x, vent.y):
+                raise ValueError(f"the vent at ({vent.x:g}, {vent.y:g}) m lies off the terrain "
+                                 f"(x {self.terrain.bounds[0]:g}..{self.terrain.bounds[1]:g}, "
+                                 f"y {self.terrain.bounds[2]:g}..{self.terrain.bounds[3]:g} m)")
         for plane in self.planes:
             inside = plane.signed_distance(self.positions) < 0
             if inside.any():
                 raise ValueError(f"scene {self.name!r}: {int(inside.sum())} fluid particles "
                                  f"start inside the solid {plane}")
+
+
+def vent_scene(name: str, params: Params, terrain: Heightfield | None = None,
+               planes: list[Plane] | None = None) -> Scene:
+    """A scene fed by one vent at (vent_x, vent_y) on a terrain (cropped to the window
+    domain_half_width around the vent) or on a plane (the first of ``planes``)."""
+    p = params
+    if terrain is not None:
+        if not terrain.contains(p.vent_x, p.vent_y):
+            x_min, x_max, y_min, y_max = terrain.bounds
+            raise ValueError(f"vent_x, vent_y = ({p.vent_x:g}, {p.vent_y:g}) m lies off the "
+                             f"terrain (x {x_min:g}..{x_max:g} m, y {y_min:g}..{y_max:g} m)")
+        terrain = terrain.crop(p.vent_x, p.vent_y, p.domain_half_width)
+        surface = terrain.height
+        domain = None
+    else:
+        surface = planes[0].height
+        half = p.domain_half_width
+        z = float(surface(p.vent_x, p.vent_y))
+        domain = (p.vent_x - half, p.vent_x + half, p.vent_y - half, p.vent_y + half, z - half)
+    vent = Vent(p.vent_x, p.vent_y, float(surface(p.vent_x, p.vent_y)), p.vent_radius,
+                p.vent_velocity, surface=surface)
+    return Scene(name, p, np.zeros((0, 3)), planes=list(planes or []), terrain=terrain,
+                 vents=[vent], domain=domain)
 
 
 def load_script(path: str | Path) -> ModuleType:

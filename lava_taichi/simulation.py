@@ -27,6 +27,7 @@ import xarray as xr
 from . import backend
 from .boundary import Boundary
 from .dfsph import DFSPH
+from .emitter import Emission
 from .motion import Motion
 from .neighbours import NeighbourGrid
 from .profiling import PhaseTimer
@@ -57,36 +58,107 @@ class StepRecord:
     viscosity_iterations: int
     density_iterations: int
     viscosity_capped: int
+    removed: int
+    emitted_volume: float
     wall_time: float
 
 
 class Simulation:
     """Advance a Scene in time: ``step()``, ``run(until)``, ``dataset()``."""
 
-    def __init__(self, scene: Scene):
+    def __init__(self, scene: Scene, capacity: int | None = None,
+                 checkpoint: xr.Dataset | None = None):
+        """Allocate fields for ``scene``; start from its initial fluid, or from a checkpoint."""
         p = scene.params
-        backend.ensure(p.arch, p.precision)
+        backend.ensure(p.arch, p.precision, p.deterministic)
         self.scene = scene
         self.params = p
         self.support_radius = 2.0 * p.particle_diameter
-        capacity = scene.capacity or len(scene.positions)
+        self.emissions = [Emission(vent, p.particle_diameter) for vent in scene.vents]
+        start_time = 0.0 if checkpoint is None else float(checkpoint.attrs["time"])
+        start_count = len(scene.positions) if checkpoint is None else checkpoint.sizes["particle"]
+        capacity = capacity or scene.capacity or start_count + sum(
+            e.expected_particles(max(p.end_time - start_time, 0.0)) for e in self.emissions)
         self.state = ParticleState(capacity)
         self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
-        self.boundary = Boundary(scene.planes, self.state, self.support_radius)
+        self.boundary = Boundary(scene.planes, self.state, self.support_radius, scene.terrain)
         self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
         self.viscosity = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
             self.viscosity = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                p.particle_diameter, p.density, p.boundary_viscosity)
-        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m)
+        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m, scene.domain,
+                             inflow=bool(scene.vents))
         self.rheology = Rheology(self.state, p)
-        added = self.state.add(scene.positions, scene.velocities, p.viscosity)
-        self.rheology.initialize(added.start, added.stop)
         self.time = 0.0
         self.steps = 0
+        self.removed = 0
         self.records: list[StepRecord] = []
         self.timer = PhaseTimer()
+        if checkpoint is not None:
+            self.restore(checkpoint)
+            return
+        if len(scene.positions):
+            self._add(scene.positions, scene.velocities)
         self._max_speed = float(np.linalg.norm(scene.velocities, axis=1).max(initial=0.0))
+        self._emit()
+
+    # --- checkpoints --------------------------------------------------------------------------
+    def checkpoint(self) -> xr.Dataset:
+        """The complete state needed to continue: every per-particle field and the counters."""
+        data = {}
+        for name, values in self.state.save().items():
+            dims = ("particle",) + tuple(f"{name}_{k}" for k in range(values.ndim - 1))
+            data[name] = (dims, values)
+        ds = xr.Dataset(data)
+        ds.attrs.update(time=self.time, steps=self.steps, removed=self.removed,
+                        next_id=self.state.next_id, max_speed=self._max_speed,
+                        pushed_out=int(self.boundary.pushed_out[None]),
+                        emitted_volume=[e.emitted_volume for e in self.emissions] or [0.0],
+                        scene=self.scene.name)
+        return ds
+
+    def restore(self, ds: xr.Dataset) -> None:
+        self.state.load({name: ds[name].values for name in self.state.registered},
+                        int(ds.attrs["next_id"]))
+        self.time = float(ds.attrs["time"])
+        self.steps = int(ds.attrs["steps"])
+        self.removed = int(ds.attrs["removed"])
+        self._max_speed = float(ds.attrs["max_speed"])
+        self.boundary.pushed_out[None] = int(ds.attrs["pushed_out"])
+        for emission, volume in zip(self.emissions, np.atleast_1d(ds.attrs["emitted_volume"])):
+            emission.emitted_volume = float(volume)
+
+    def _grow(self, needed: int) -> None:
+        """Reallocate every field with room for ``needed`` particles, keeping the state."""
+        state, records, timer = self.checkpoint(), self.records, self.timer
+        self.__init__(self.scene, capacity=max(needed, 2 * self.state.capacity), checkpoint=state)
+        self.records, self.timer = records, timer
+
+    def _add(self, positions: np.ndarray, velocities: np.ndarray) -> slice:
+        if self.state.n + len(positions) > self.state.capacity:
+            self._grow(self.state.n + len(positions))
+        added = self.state.add(positions, velocities, self.params.viscosity)
+        self.rheology.initialize(added.start, added.stop)
+        return added
+
+    def _emit(self) -> None:
+        """Add the layers of lava the vents owe by now (emitted volume = u_c A t, SPEC §4)."""
+        for emission in self.emissions:
+            layers = emission.layers_due(self.time)
+            if not layers:
+                continue
+            vent = emission.vent
+            velocity = vent.velocity * np.asarray(vent.normal, dtype=float)
+            sites = emission.take(layers, self.time)
+            added = self._add(sites, np.tile(velocity, (len(sites), 1)))
+            # prescribed velocity until the lava has risen a support radius above the vent
+            self.motion.hold(added.start, added.stop, self.time + self.support_radius / vent.velocity,
+                             *velocity)
+
+    @property
+    def emitted_volume(self) -> float:
+        return sum(e.emitted_volume for e in self.emissions)
 
     @property
     def particle_count(self) -> int:
@@ -115,10 +187,12 @@ class Simulation:
         n = self.state.n
         dt = self.time_step(limit)
         with self.timer("neighbours"):
-            self.grid.sort(self.state.x, n)
-            if self.steps % REORDER_INTERVAL == 0:
-                self.state.permute(self.grid.order)
-                self.grid.forget_order(n)
+            alive = self.grid.sort(self.state.x, self.state.alive, n)
+            if alive < n or self.steps % REORDER_INTERVAL == 0:
+                self.state.permute(self.grid.order)  # also moves removed particles to the end
+                self.grid.forget_order(alive)
+                self.removed += n - alive
+                self.state.n = n = alive
             most = self.grid.build(self.state.x, n)
         if most > p.max_neighbours:
             raise SimulationError(
@@ -144,18 +218,20 @@ class Simulation:
             dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
                                                   p.max_density_iterations)
         with self.timer("advection"):
-            max_speed, energy, fastest, bad = self.motion.advect(n, dt)
+            max_speed, energy, fastest, bad = self.motion.advect(n, dt, self.time)
         with self.timer("rheology"):
             capped = self.rheology.advance(n, dt)
         self.time += dt
         self.steps += 1
+        self._emit()
         if bad >= 0:
             raise SimulationError(
                 f"step {self.steps}, t = {self.time:.6g} s: particle id "
                 f"{int(self.state.id[bad])} has a non-finite position or velocity")
         self._max_speed = max_speed
-        record = StepRecord(self.time, dt, n, max_speed, energy, excess_mean, excess_max,
-                            div_it, visc_it, dens_it, capped, wallclock.perf_counter() - started)
+        record = StepRecord(self.time, dt, self.state.n, max_speed, energy, excess_mean,
+                            excess_max, div_it, visc_it, dens_it, capped, self.removed,
+                            self.emitted_volume, wallclock.perf_counter() - started)
         self.records.append(record)
         return record
 

@@ -24,6 +24,19 @@ class Plane:
     def signed_distance(self, x: np.ndarray) -> np.ndarray:
         return (np.asarray(x) - np.asarray(self.point)) @ np.asarray(self.normal)
 
+    def height(self, x, y):
+        """z of the plane above (x, y) (planes that are not vertical)."""
+        (px, py, pz), (nx, ny, nz) = self.point, self.normal
+        if abs(nz) < 1e-12:
+            raise ValueError("a vertical plane has no height above a point")
+        return pz - ((np.asarray(x) - px) * nx + (np.asarray(y) - py) * ny) / nz
+
+
+def tilted_plane(slope_degrees: float, point=(0.0, 0.0, 0.0)) -> Plane:
+    """A plane through ``point`` falling along +x at the given slope."""
+    angle = np.radians(slope_degrees)
+    return Plane(tuple(point), (np.sin(angle), 0.0, np.cos(angle)))
+
 
 def floor(z: float = 0.0) -> Plane:
     return Plane((0.0, 0.0, z), (0.0, 0.0, 1.0))
@@ -56,3 +69,9 @@ def plane_groups(planes: list[Plane]) -> tuple[list[tuple[int, int]], list[tuple
     triples = [(a, b, c) for (a, b) in pairs for c in range(b + 1, len(planes))
                if (a, c) in pairs and (b, c) in pairs]
     return pairs, triples
+
+
+def describe(planes: list[Plane], extent: float) -> dict:
+    """The solids as renderers and exporters read them from ``solids.json``."""
+    return {"planes": [{"point": list(p.point), "normal": list(p.normal)} for p in planes],
+            "extent": extent}

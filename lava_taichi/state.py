@@ -2,8 +2,9 @@
 
 Static per-particle data (id) and dynamic state (position, velocity, density, viscosity) live
 here; solvers and rheology models register the extra per-particle fields they own (warm starts,
-age, crystal fraction) so that reordering by cell permutes them together. Nothing here copies
-to NumPy except ``to_numpy``/``load``, used at snapshot and checkpoint times.
+age, crystal fraction) under a name, so that reordering by cell permutes them together and a
+checkpoint saves them all. Nothing here copies to NumPy except ``to_numpy``, ``save`` and
+``load``, used at snapshot and checkpoint times.
 """
 
 
@@ -22,14 +23,15 @@ class ParticleState:
         self.rho = ti.field(float, capacity)
         self.mu = ti.field(float, capacity)
         self.id = ti.field(ti.i32, capacity)
-        self._permuted: list = []
+        self.alive = ti.field(ti.i32, capacity)  # 0 once a particle left the domain
+        self.registered: dict = {}
         self._scratch: dict = {}
-        for f in (self.x, self.v, self.mu, self.id):
-            self.register(f)
+        for name in ("x", "v", "mu", "id", "alive"):
+            self.register(name, getattr(self, name))
 
-    def register(self, f) -> None:
-        """Have ``f`` (a per-particle field) reordered with the particles."""
-        self._permuted.append(f)
+    def register(self, name: str, f) -> None:
+        """Have ``f`` (a per-particle field) reordered with the particles and checkpointed."""
+        self.registered[name] = f
         key = (f.dtype, getattr(f, "n", 1))
         if key not in self._scratch:
             self._scratch[key] = (ti.Vector.field(f.n, f.dtype, self.capacity)
@@ -37,7 +39,7 @@ class ParticleState:
 
     def permute(self, order) -> None:
         """Reorder every registered field so that new index k holds old particle order[k]."""
-        for f in self._permuted:
+        for f in self.registered.values():
             scratch = self._scratch[(f.dtype, getattr(f, "n", 1))]
             _gather(f, scratch, order, self.n)
             _copy(scratch, f, self.n)
@@ -48,10 +50,13 @@ class ParticleState:
         if self.n + count > self.capacity:
             raise RuntimeError(
                 f"particle capacity {self.capacity} exceeded ({self.n} + {count})")
+        if count == 0:
+            return slice(self.n, self.n)
         start = self.n
         _fill_slice(self.x, np.ascontiguousarray(positions, dtype=np.float64), start, count)
         _fill_slice(self.v, np.ascontiguousarray(velocities, dtype=np.float64), start, count)
         _fill_scalar(self.mu, viscosity, start, count)
+        _fill_int(self.alive, 1, start, count)
         ids = np.arange(self.next_id, self.next_id + count, dtype=np.int32)
         _fill_slice_int(self.id, ids, start, count)
         self.next_id += count
@@ -61,6 +66,22 @@ class ParticleState:
     def to_numpy(self, f) -> np.ndarray:
         """The active part of a per-particle field as a NumPy array."""
         return f.to_numpy()[: self.n]
+
+    def save(self) -> dict[str, np.ndarray]:
+        """Every registered field's active part (a checkpoint)."""
+        return {name: self.to_numpy(f) for name, f in self.registered.items()}
+
+    def load(self, arrays: dict[str, np.ndarray], next_id: int) -> None:
+        """Restore registered fields saved by ``save`` (into a state of at least that size)."""
+        n = len(arrays["x"])
+        if n > self.capacity:
+            raise RuntimeError(f"a checkpoint of {n} particles does not fit capacity {self.capacity}")
+        for name, f in self.registered.items():
+            full = f.to_numpy()
+            full[:n] = arrays[name]
+            f.from_numpy(full)
+        self.n = n
+        self.next_id = next_id
 
 
 @ti.kernel
@@ -90,5 +111,11 @@ def _fill_slice_int(f: ti.template(), values: ti.types.ndarray(), start: ti.i32,
 
 @ti.kernel
 def _fill_scalar(f: ti.template(), value: ti.f64, start: ti.i32, count: ti.i32):
+    for k in range(count):
+        f[start + k] = value
+
+
+@ti.kernel
+def _fill_int(f: ti.template(), value: ti.i32, start: ti.i32, count: ti.i32):
     for k in range(count):
         f[start + k] = value

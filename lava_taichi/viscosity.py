@@ -46,7 +46,7 @@ class ImplicitViscosity:
         vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731
         self.solution, self.residual, self.z, self.w, self.p, self.q = (vec() for _ in range(6))
         self.previous_change = vec()
-        state.register(self.previous_change)
+        state.register("previous_change", self.previous_change)
         self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
         self.coupling = ti.field(ti.f32)  # c_ij slope_ij of every listed pair, fixed during a solve
         ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)

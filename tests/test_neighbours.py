@@ -20,7 +20,7 @@ def grid_lists(x, r, reorder):
     state = ParticleState(len(x))
     state.add(x, np.zeros_like(x), 1.0)
     grid = NeighbourGrid(len(x), r, 128)
-    grid.sort(state.x, state.n)
+    assert grid.sort(state.x, state.alive, state.n) == state.n
     if reorder:
         state.permute(grid.order)
         grid.forget_order(state.n)

@@ -1,0 +1,45 @@
+"""Model 3 of the paper: crystallizing lava filling a summit crater of a Hawaiian-type shield.
+
+Paper values (SPEC section 7): vent 5.5 m across in the crater, u_c = 2e-4 m/s
+(~4.75e-3 m^3/s), d = 0.25 m, the Costa et al. (2009) law (eq. 11) with crystallization
+(eq. 12, phi0 = 0.6 -> phi_eq = 0.83 over 3 days), mu* = 1e3 Pa s by default (1e2, 1e4, 1e5 with
+--set viscosity=...), up to 36 h. The lava fills the crater and then flows at low mu* or
+builds a dome with a dark, crystal-rich carapace at high mu*.
+"""
+
+from lava_taichi.scene import vent_scene
+from lava_taichi.terrain import shield_volcano
+
+PARAMETERS = {
+    "particle_diameter": 0.25,
+    "rheology": "crystal",
+    "viscosity": 1e3,
+    "vent_radius": 2.75,
+    "vent_velocity": 2e-4,
+    "vent_x": 0.0,
+    "vent_y": 0.0,
+    "domain_half_width": 150.0,
+    "terrain_size": 3000.0,
+    "terrain_cell": 2.0,
+    "terrain_relief": 400.0,
+    "terrain_roughness": 0.02,
+    "terrain_seed": 3,
+    "end_time": 36 * 3600.0,
+    "snapshot_interval": 3600.0,
+    "max_time_step": 50.0,
+}
+PRESETS = {"preview": {"particle_diameter": 0.5, "vent_radius": 2.75, "vent_velocity": 1e-3,
+                       "end_time": 8 * 3600.0, "snapshot_interval": 1800.0,
+                       "domain_half_width": 80.0}}
+
+
+def build(params):
+    terrain = shield_volcano(params.terrain_size, params.terrain_cell, params.terrain_relief,
+                             roughness=params.terrain_roughness, seed=params.terrain_seed)
+    return vent_scene("model3_crystal_dome", params, terrain=terrain)
+
+
+if __name__ == "__main__":
+    from lava_taichi.cli import run_script
+
+    run_script(__file__)

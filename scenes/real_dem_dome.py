@@ -1,0 +1,46 @@
+"""A crystallizing lava dome on a real DEM: ``--set dem=PATH``, the vent in the DEM's coordinates.
+
+Defaults: Volcán de Colima (5 m GeoTIFF, UTM 13N, from ../shared/data/dem/), whose dome growth
+the paper's authors modelled, with the vent at its summit (E 645,172, N 2,158,032). Mount St.
+Helens 1980 (30 m ESRI ASCII grid, UTM 10N) works too, e.g. the 1980 crater floor at
+--set vent_x=562200 --set vent_y=5116400. Only a window of domain_half_width around the vent is
+kept; a DEM that cannot be read, a vent off it or NODATA in the window is an error before any
+simulation work.
+"""
+
+from pathlib import Path
+
+from lava_taichi.scene import vent_scene
+from lava_taichi.terrain import read_dem
+
+COLIMA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "dem" / \
+    "volcan_de_colima_5m_utm13n.tif"
+
+PARAMETERS = {
+    "dem": str(COLIMA),
+    "particle_diameter": 0.5,
+    "rheology": "crystal",
+    "viscosity": 1e4,
+    "vent_radius": 3.0,
+    "vent_velocity": 1e-3,
+    "vent_x": 645172.0,
+    "vent_y": 2158032.0,
+    "domain_half_width": 120.0,
+    "end_time": 12 * 3600.0,
+    "snapshot_interval": 3600.0,
+    "max_time_step": 50.0,
+}
+PRESETS = {"preview": {"particle_diameter": 0.75, "end_time": 4 * 3600.0,
+                       "snapshot_interval": 1800.0, "domain_half_width": 80.0}}
+
+
+def build(params):
+    terrain = read_dem(params.dem, window=(params.vent_x, params.vent_y,
+                                           params.domain_half_width + 10.0))
+    return vent_scene("real_dem_dome", params, terrain=terrain)
+
+
+if __name__ == "__main__":
+    from lava_taichi.cli import run_script
+
+    run_script(__file__)
