@@ -26,8 +26,11 @@ from .solids import Plane, plane_groups
 class Boundary:
     """Per-particle solid terms for a set of planes, recomputed each step."""
 
-    def __init__(self, planes: list[Plane], state, support_radius: float, terrain=None):
+    def __init__(self, planes: list[Plane], state, support_radius: float, terrain=None,
+                 vents=()):
         self.state = state
+        # the ground (terrain, else the first plane) has a hole above each vent: its conduit
+        self.vents = tuple((float(v.x), float(v.y), float(v.radius)) for v in vents)
         capacity = state.capacity
         self.planes = list(planes)
         self.has_terrain = terrain is not None
@@ -112,6 +115,33 @@ class Boundary:
         return (x - self.plane_point[p]).dot(self.plane_normal[p])
 
     @ti.func
+    def in_conduit(self, x):
+        """Above a vent's disk, where the ground is open (the conduit of emitter.py)."""
+        inside = False
+        for k in ti.static(range(len(self.vents))):
+            vx, vy, radius = ti.static(self.vents[k])
+            if (x[0] - vx) ** 2 + (x[1] - vy) ** 2 < radius * radius:
+                inside = True
+        return inside
+
+    @ti.func
+    def ground_weight(self, x):
+        """How much of the ground a particle sees near a vent: 0 over the conduit, 1 a support
+        radius beyond its rim, 1/2 on the rim (the conduit's lava replaces the ground's volume
+        smoothly instead of at once)."""
+        weight = 1.0
+        for k in ti.static(range(len(self.vents))):
+            vx, vy, radius = ti.static(self.vents[k])
+            distance = ti.sqrt((x[0] - vx) ** 2 + (x[1] - vy) ** 2)
+            weight *= ti.math.clamp((distance - radius) / self.support_radius + 0.5, 0.0, 1.0)
+        return weight
+
+    @ti.func
+    def is_ground(self, p):
+        """Plane p is the ground a vent opens into (when the scene has no terrain)."""
+        return not ti.static(self.has_terrain) and p == 0
+
+    @ti.func
     def terrain_plane(self, x):
         """Signed distance to the terrain's local tangent plane, and its upward unit normal."""
         ny, nx = ti.static(self.terrain_shape)
@@ -135,23 +165,25 @@ class Boundary:
             psi = 0.0
             grad = ti.Vector([0.0, 0.0, 0.0])
             friction = ti.Matrix.zero(float, 3, 3)
+            ground = self.ground_weight(x[i])
             for p in range(self.plane_count):
                 normal = self.plane_normal[p]
                 s = self.distance(x[i], p)
                 if s < r:
+                    weight = ground if self.is_ground(p) else 1.0
                     v, slope, g_t, g_n = self.lookup(s)
-                    psi += v
-                    grad += slope * normal
+                    psi += weight * v
+                    grad += weight * slope * normal
                     nn = normal.outer_product(normal)
-                    friction += g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn
+                    friction += weight * (g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn)
             if ti.static(self.has_terrain):
                 s, normal = self.terrain_plane(x[i])
                 if s < r:
                     v, slope, g_t, g_n = self.lookup(s)
-                    psi += v
-                    grad += slope * normal
+                    psi += ground * v
+                    grad += ground * slope * normal
                     nn = normal.outer_product(normal)
-                    friction += g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn
+                    friction += ground * (g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn)
             for e in range(self.pair_count):
                 a, b = self.pairs[e][0], self.pairs[e][1]
                 s1, s2 = self.distance(x[i], a), self.distance(x[i], b)
@@ -179,13 +211,16 @@ class Boundary:
     @ti.func
     def push_out(self, i):
         """Return a particle centre that ended inside a solid to its surface (counted)."""
-        x, v = ti.static(self.state.x, self.state.v)
+        x = ti.static(self.state.x)
+        open_ground = self.in_conduit(x[i])
         for p in range(self.plane_count):
-            normal = self.plane_normal[p]
-            self.return_to_surface(i, (x[i] - self.plane_point[p]).dot(normal), normal)
+            if not (open_ground and self.is_ground(p)):
+                normal = self.plane_normal[p]
+                self.return_to_surface(i, (x[i] - self.plane_point[p]).dot(normal), normal)
         if ti.static(self.has_terrain):
-            s, normal = self.terrain_plane(x[i])
-            self.return_to_surface(i, s, normal)
+            if not open_ground:
+                s, normal = self.terrain_plane(x[i])
+                self.return_to_surface(i, s, normal)
 
     @ti.func
     def return_to_surface(self, i, s, normal):

@@ -72,7 +72,8 @@ class DFSPH:
 
     @ti.func
     def correct_velocity(self, i, P: ti.template(), scale):
-        """v_i -= scale (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad psi_i)."""
+        """v_i -= scale (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad psi_i); a particle with
+        prescribed velocity (a vent's conduit) keeps it, and acts as a moving boundary."""
         x = ti.static(self.state.x)
         xi = x[i]
         Pi = P[i]
@@ -80,7 +81,8 @@ class DFSPH:
         for k in range(self.grid.count[i]):
             j = self.grid.neighbours[i, k]
             change += (self.m * self.grid.slope[i, k] * (Pi + P[j])) * (xi - x[j])
-        self.state.v[i] -= scale * change
+        if not self.state.is_held(i):
+            self.state.v[i] -= scale * change
 
     # --- density and factor -----------------------------------------------------------------
     @ti.kernel
@@ -102,12 +104,13 @@ class DFSPH:
                 rho += self.m * W(xij.norm(), self.r)
                 g = (self.m * self.grid.slope[i, k]) * xij
                 grad_sum += g
-                square_sum += g.dot(g)
+                if not self.state.is_held(j):  # a held neighbour does not give way to P_i
+                    square_sum += g.dot(g)
                 rate += (vi - self.state.v[j]).dot(g)
             self.state.rho[i] = rho
             S = grad_sum.norm_sqr() + square_sum
             self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
-            if not self.deficient(i):
+            if not self.deficient(i) and not self.state.is_held(i):
                 self.error_sum[None] += ti.max(rate, 0.0)  # divergence error before any solve
             excess = ti.max(rho / self.rho0 - 1.0, 0.0)
             self.excess_sum[None] += excess
@@ -120,7 +123,8 @@ class DFSPH:
         warm start never pushes apart a free surface or an expanding region (as SPLisHSPlasH)."""
         for i in range(n):
             compressing = self.state.rho[i] + dt * self.density_rate(i) > self.rho0
-            self.increment[i] = self.pressure[i] if compressing else 0.0
+            self.increment[i] = self.pressure[i] if compressing and not self.state.is_held(i) \
+                else 0.0
         for i in range(n):
             self.pressure[i] = self.increment[i]
             self.correct_velocity(i, self.pressure, dt)
@@ -139,7 +143,7 @@ class DFSPH:
             for i in range(n):
                 if self.active[None]:
                     rate = ti.max(self.density_rate(i), 0.0)
-                    if self.deficient(i):
+                    if self.deficient(i) or self.state.is_held(i):
                         rate = 0.0
                     self.increment[i] = rate * self.beta[i]
                     self.error_sum[None] += rate
@@ -167,6 +171,8 @@ class DFSPH:
             for i in range(n):
                 if self.active[None]:
                     excess = ti.max(self.state.rho[i] + dt * self.density_rate(i) - self.rho0, 0.0)
+                    if self.state.is_held(i):  # a moving boundary: no pressure of its own
+                        excess = 0.0
                     self.increment[i] = excess * self.beta[i] / (dt * dt)
                     self.error_sum[None] += excess
             if self.active[None]:

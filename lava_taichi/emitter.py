@@ -1,12 +1,15 @@
 """Vent emitter (SPEC section 4): lava enters through a disk at a prescribed velocity.
 
 On the vent the velocity is prescribed, u = u_c n (n the vent's unit normal, upward), so the
-volume flux is u_c times the vent area. New lava enters as layers of particles one diameter
-thick: each layer is a hexagonal lattice of areal density 1/d^2 on the disk, and a layer is
-added whenever the emitted volume falls one layer behind u_c A t, so that the particle volume
-emitted follows u_c A t to within one layer. Freshly emitted particles keep the prescribed
-velocity until they have risen one support radius above the vent (the inflow region), and
-then join the flow.
+volume flux is u_c times the vent area. Below the vent lies a conduit one support radius deep:
+the ground is open there, and conduit particles move at the prescribed velocity, so lava just
+above the vent has a full kernel support of lava below it (an inflow buffer). The conduit holds
+the body-centred cubic lattice the rest of the lava is sampled on (sampling.py): square layers
+of spacing a = (2 d^3)^(1/3), half a layer apart and shifted by (a/2, a/2) on alternate layers,
+so fluid leaving the vent stacks as the lattice does and layers cannot slip into each other's
+gaps. Layer k leaves the conduit when the volume Q t (Q = u_c A) reaches the volume of the
+layers 0..k, centred a/4 above the vent surface (as the lowest lattice layer above a floor),
+so the emitted volume follows Q t within one layer.
 """
 
 from __future__ import annotations
@@ -44,18 +47,15 @@ class Vent:
                 "velocity": self.velocity, "normal": list(self.normal)}
 
 
-def layer_sites(vent: Vent, d: float) -> np.ndarray:
-    """One emission layer: a hexagonal lattice of area d^2 per site inside the vent disk, half a
-    diameter above the vent surface (above the local ground where the vent knows its surface,
-    so a vent on a slope follows it), in world coordinates."""
-    spacing = d * math.sqrt(2.0 / math.sqrt(3.0))  # hexagon cell area = d^2
-    rows = np.arange(-vent.radius, vent.radius + spacing, spacing * math.sqrt(3.0) / 2.0)
-    sites = []
-    for k, v in enumerate(rows):
-        shift = 0.5 * spacing if k % 2 else 0.0
-        u = np.arange(-vent.radius - shift, vent.radius + spacing, spacing) + shift
-        sites.extend((a, v) for a in u)
-    sites = np.array(sites)
+def layer_sites(vent: Vent, d: float, parity: int = 0) -> np.ndarray:
+    """Sites of one lattice layer on the vent disk, its centre a/4 above the vent surface (the
+    local ground where the vent knows its surface, so a vent on a slope follows it); odd layers
+    are shifted by half a lattice spacing."""
+    a = (2.0 * d**3) ** (1.0 / 3.0)
+    shift = 0.5 * a * (parity % 2)
+    grid = np.arange(-vent.radius - a, vent.radius + a, a)
+    u, v = np.meshgrid(grid + shift, grid + shift, indexing="ij")
+    sites = np.stack([u.ravel(), v.ravel()], axis=1)
     sites = sites[np.hypot(sites[:, 0], sites[:, 1]) <= vent.radius]
     if len(sites) == 0:
         raise ValueError(f"vent_radius = {vent.radius:g} m is smaller than a particle: the vent "
@@ -65,36 +65,57 @@ def layer_sites(vent: Vent, d: float) -> np.ndarray:
     e1 = np.cross(n, (0.0, 1.0, 0.0) if abs(n[1]) < 0.9 else (1.0, 0.0, 0.0))
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(n, e1)
-    centre = np.array([vent.x, vent.y, vent.z]) + 0.5 * d * n
+    centre = np.array([vent.x, vent.y, vent.z]) + 0.25 * a * n
     points = centre + sites[:, :1] * e1 + sites[:, 1:2] * e2
     if vent.surface is not None:
-        points[:, 2] = vent.surface(points[:, 0], points[:, 1]) + 0.5 * d
+        points[:, 2] = vent.surface(points[:, 0], points[:, 1]) + 0.25 * a
     return points
 
 
 class Emission:
-    """How many layers are due: the schedule that keeps emitted volume at u_c A t."""
+    """The conduit of one vent: which layers enter when, where they are, when they leave it."""
 
     def __init__(self, vent: Vent, d: float):
         self.vent = vent
         self.d = d
-        self.sites = layer_sites(vent, d)
-        self.layer_volume = len(self.sites) * d**3
-        self.emitted_volume = 0.0
+        self.normal = np.asarray(vent.normal, dtype=float) / np.linalg.norm(vent.normal)
+        self.layers = [layer_sites(vent, d, 0), layer_sites(vent, d, 1)]
+        self.spacing = 0.5 * (2.0 * d**3) ** (1.0 / 3.0)  # between layers
+        # a layer rises from one support radius below the surface to a/4 above it
+        self.rise_time = (2.0 * d + 0.5 * self.spacing) / vent.velocity
+        self.entered = 0
 
-    def layers_due(self, t: float) -> int:
-        """Layers to add so that emitted volume stays within one layer of the flux times t."""
-        target = self.vent.flux * t
-        due = int(math.floor((target - self.emitted_volume) / self.layer_volume + 1e-9))
-        return max(due, 0)
+    def layer_volume(self, k: int) -> float:
+        return len(self.layers[k % 2]) * self.d**3
 
-    def take(self, layers: int, t: float) -> np.ndarray:
-        """Sites of ``layers`` new layers, stacked one diameter apart along the vent normal,
-        the oldest highest (it would have risen that far since it was due)."""
-        n = np.asarray(self.vent.normal) / np.linalg.norm(self.vent.normal)
-        stack = [self.sites + (layers - 1 - k) * self.d * n for k in range(layers)]
-        self.emitted_volume += layers * self.layer_volume
-        return np.concatenate(stack) if stack else np.zeros((0, 3))
+    def release_time(self, k: int) -> float:
+        """When layer k leaves the conduit: Q t reaches the volume of layers 0..k."""
+        pairs, odd = divmod(k + 1, 2)
+        volume = pairs * (self.layer_volume(0) + self.layer_volume(1)) + odd * self.layer_volume(0)
+        return volume / self.vent.flux
+
+    def due(self, t: float) -> list[tuple[np.ndarray, float]]:
+        """The layers that have entered the conduit by time t and are not yet placed, as
+        (sites at time t, release time); those due before t = 0 fill the conduit at the start,
+        where they would be by then."""
+        layers = []
+        while self.release_time(self.entered) - self.rise_time <= t + 1e-12:
+            release = self.release_time(self.entered)
+            still_to_rise = self.vent.velocity * (release - t)
+            layers.append((self.layers[self.entered % 2] - still_to_rise * self.normal, release))
+            self.entered += 1
+        return layers
+
+    def emitted_volume(self, t: float) -> float:
+        """Volume that has left the conduit by time t."""
+        volume, k = 0.0, 0
+        while self.release_time(k) <= t + 1e-12:
+            volume += self.layer_volume(k)
+            k += 1
+        return volume
 
     def expected_particles(self, duration: float) -> int:
-        return int(math.ceil(self.vent.flux * duration / self.layer_volume) + 1) * len(self.sites)
+        per_pair = len(self.layers[0]) + len(self.layers[1])
+        pairs = math.ceil(self.vent.flux * duration / (per_pair * self.d**3)) + 1
+        conduit = math.ceil(self.rise_time * self.vent.velocity / self.spacing) + 2
+        return (pairs * 2 + conduit) * max(len(self.layers[0]), len(self.layers[1]))

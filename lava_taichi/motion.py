@@ -9,8 +9,7 @@ import taichi as ti
 
 @ti.data_oriented
 class Motion:
-    def __init__(self, state, boundary, gravity: float, mass: float, domain=None,
-                 inflow: bool = False):
+    def __init__(self, state, boundary, gravity: float, mass: float, domain=None):
         self.state = state
         self.boundary = boundary
         self.gravity = gravity
@@ -18,33 +17,21 @@ class Motion:
         # (x_min, x_max, y_min, y_max, z_min): particles outside are removed; None: no bounds
         self.domain = tuple(domain) if domain is not None else (-math.inf, math.inf, -math.inf,
                                                                  math.inf, -math.inf)
-        self.inflow = inflow
-        if inflow:  # vents prescribe the velocity of fresh lava until it leaves the inflow region
-            self.hold_until = ti.field(float, state.capacity)
-            self.hold_velocity = ti.Vector.field(3, float, state.capacity)
-            state.register("hold_until", self.hold_until)
-            state.register("hold_velocity", self.hold_velocity)
         self.max_speed = ti.field(ti.f64, ())
         self.fastest = ti.field(ti.i32, ())
         self.kinetic_energy = ti.field(ti.f64, ())
         self.bad = ti.field(ti.i32, ())
 
     @ti.kernel
-    def hold(self, start: ti.i32, stop: ti.i32, until: float, vx: float, vy: float, vz: float):
-        """Particles [start, stop) keep velocity (vx, vy, vz) until time ``until``."""
-        for i in range(start, stop):
-            self.hold_until[i] = until
-            self.hold_velocity[i] = ti.Vector([vx, vy, vz])
-            self.state.v[i] = ti.Vector([vx, vy, vz])
-
-    @ti.kernel
     def _advect_and_measure(self, n: ti.i32, dt: float, t: float):
         x_min, x_max, y_min, y_max, z_min = ti.static(self.domain)
         for i in range(n):
-            if ti.static(self.inflow):
-                if t < self.hold_until[i]:
-                    self.state.v[i] = self.hold_velocity[i]
+            if ti.static(self.state.inflow):
+                if self.state.held[i]:
+                    self.state.v[i] = self.state.hold_velocity[i]
             self.state.x[i] += dt * self.state.v[i]
+            if ti.static(self.state.inflow):
+                self.state.held[i] = 1 if t + dt < self.state.hold_until[i] else 0
             self.boundary.push_out(i)
             p = self.state.x[i]
             inside = (p[0] >= x_min and p[0] <= x_max and p[1] >= y_min and p[1] <= y_max
@@ -79,4 +66,5 @@ class Motion:
     @ti.kernel
     def add_gravity(self, n: ti.i32, dt: float):
         for i in range(n):
-            self.state.v[i][2] -= dt * self.gravity
+            if not self.state.is_held(i):
+                self.state.v[i][2] -= dt * self.gravity

@@ -45,7 +45,10 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
     """Simulate ``scene`` from 0 to ``end_time``, writing the run directory ``out``."""
     p = scene.params
     directory = RunDirectory(out, p)
-    extent = 4.0 * float(np.ptp(scene.positions, axis=0).max(initial=0.0) + p.particle_diameter)
+    if len(scene.positions):
+        extent = 4.0 * float(np.ptp(scene.positions, axis=0).max() + p.particle_diameter)
+    else:
+        extent = 2.0 * float(p.domain_half_width) if "domain_half_width" in p else 10.0
     info = describe(scene.planes, extent)
     if scene.vents:
         info["vent"] = scene.vents[0].describe()

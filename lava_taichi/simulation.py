@@ -79,16 +79,16 @@ class Simulation:
         start_count = len(scene.positions) if checkpoint is None else checkpoint.sizes["particle"]
         capacity = capacity or scene.capacity or start_count + sum(
             e.expected_particles(max(p.end_time - start_time, 0.0)) for e in self.emissions)
-        self.state = ParticleState(capacity)
+        self.state = ParticleState(capacity, inflow=bool(scene.vents))
         self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
-        self.boundary = Boundary(scene.planes, self.state, self.support_radius, scene.terrain)
+        self.boundary = Boundary(scene.planes, self.state, self.support_radius, scene.terrain,
+                                 scene.vents)
         self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
         self.viscosity = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
             self.viscosity = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                p.particle_diameter, p.density, p.boundary_viscosity)
-        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m, scene.domain,
-                             inflow=bool(scene.vents))
+        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m, scene.domain)
         self.rheology = Rheology(self.state, p)
         self.time = 0.0
         self.steps = 0
@@ -114,7 +114,7 @@ class Simulation:
         ds.attrs.update(time=self.time, steps=self.steps, removed=self.removed,
                         next_id=self.state.next_id, max_speed=self._max_speed,
                         pushed_out=int(self.boundary.pushed_out[None]),
-                        emitted_volume=[e.emitted_volume for e in self.emissions] or [0.0],
+                        entered_layers=[e.entered for e in self.emissions] or [0],
                         scene=self.scene.name)
         return ds
 
@@ -126,8 +126,8 @@ class Simulation:
         self.removed = int(ds.attrs["removed"])
         self._max_speed = float(ds.attrs["max_speed"])
         self.boundary.pushed_out[None] = int(ds.attrs["pushed_out"])
-        for emission, volume in zip(self.emissions, np.atleast_1d(ds.attrs["emitted_volume"])):
-            emission.emitted_volume = float(volume)
+        for emission, layers in zip(self.emissions, np.atleast_1d(ds.attrs["entered_layers"])):
+            emission.entered = int(layers)
 
     def _grow(self, needed: int) -> None:
         """Reallocate every field with room for ``needed`` particles, keeping the state."""
@@ -143,22 +143,17 @@ class Simulation:
         return added
 
     def _emit(self) -> None:
-        """Add the layers of lava the vents owe by now (emitted volume = u_c A t, SPEC §4)."""
+        """Add the layers that have entered the vents' conduits by now (SPEC section 4)."""
         for emission in self.emissions:
-            layers = emission.layers_due(self.time)
-            if not layers:
-                continue
-            vent = emission.vent
-            velocity = vent.velocity * np.asarray(vent.normal, dtype=float)
-            sites = emission.take(layers, self.time)
-            added = self._add(sites, np.tile(velocity, (len(sites), 1)))
-            # prescribed velocity until the lava has risen a support radius above the vent
-            self.motion.hold(added.start, added.stop, self.time + self.support_radius / vent.velocity,
-                             *velocity)
+            velocity = emission.vent.velocity * emission.normal
+            for sites, release in emission.due(self.time):
+                added = self._add(sites, np.tile(velocity, (len(sites), 1)))
+                self.state.hold(added.start, added.stop, release, *velocity)
 
     @property
     def emitted_volume(self) -> float:
-        return sum(e.emitted_volume for e in self.emissions)
+        """Lava volume that has left the vents' conduits."""
+        return sum(e.emitted_volume(self.time) for e in self.emissions)
 
     @property
     def particle_count(self) -> int:
@@ -253,21 +248,30 @@ class Simulation:
     def positions(self) -> np.ndarray:
         return self.state.to_numpy(self.state.x)
 
+    def in_conduit(self) -> np.ndarray:
+        """Mask of the particles still rising in a vent's conduit (not yet lava on the ground)."""
+        if not self.state.inflow:
+            return np.zeros(self.state.n, dtype=bool)
+        return self.state.to_numpy(self.state.held).astype(bool)
+
     def dataset(self) -> xr.Dataset:
-        """The fluid particles now, as an xarray Dataset (the snapshot format)."""
+        """The lava particles now (conduit particles left out), as an xarray Dataset (the
+        snapshot format)."""
         s = self.state
+        keep = ~self.in_conduit()
         data = {
-            "position": (("particle", "axis"), s.to_numpy(s.x), {"units": "m"}),
-            "velocity": (("particle", "axis"), s.to_numpy(s.v), {"units": "m s-1"}),
-            "density": ("particle", s.to_numpy(s.rho), {"units": "kg m-3"}),
-            "viscosity": ("particle", s.to_numpy(s.mu), {"units": "Pa s"}),
-            "id": ("particle", s.to_numpy(s.id)),
+            "position": (("particle", "axis"), s.to_numpy(s.x)[keep], {"units": "m"}),
+            "velocity": (("particle", "axis"), s.to_numpy(s.v)[keep], {"units": "m s-1"}),
+            "density": ("particle", s.to_numpy(s.rho)[keep], {"units": "kg m-3"}),
+            "viscosity": ("particle", s.to_numpy(s.mu)[keep], {"units": "Pa s"}),
+            "id": ("particle", s.to_numpy(s.id)[keep]),
         }
         if "age" in self.rheology.fields:
-            data["age"] = ("particle", s.to_numpy(self.rheology.fields["age"]), {"units": "s"})
+            data["age"] = ("particle", s.to_numpy(self.rheology.fields["age"])[keep],
+                           {"units": "s"})
         if "crystal_fraction" in self.rheology.fields:
             data["crystal_fraction"] = ("particle",
-                                        s.to_numpy(self.rheology.fields["crystal_fraction"]),
+                                        s.to_numpy(self.rheology.fields["crystal_fraction"])[keep],
                                         {"units": "1", "long_name": "crystal volume fraction"})
         ds = xr.Dataset(data, coords={"axis": ["x", "y", "z"]})
         ds["time"] = xr.DataArray(self.time, attrs={"units": "s"})

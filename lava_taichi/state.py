@@ -14,8 +14,9 @@ import taichi as ti
 
 @ti.data_oriented
 class ParticleState:
-    def __init__(self, capacity: int):
+    def __init__(self, capacity: int, inflow: bool = False):
         self.capacity = capacity
+        self.inflow = inflow
         self.n = 0
         self.next_id = 0
         self.x = ti.Vector.field(3, float, capacity)
@@ -28,6 +29,29 @@ class ParticleState:
         self._scratch: dict = {}
         for name in ("x", "v", "mu", "id", "alive"):
             self.register(name, getattr(self, name))
+        if inflow:  # lava rising in a vent's conduit moves at a prescribed velocity until released
+            self.hold_until = ti.field(float, capacity)
+            self.hold_velocity = ti.Vector.field(3, float, capacity)
+            self.held = ti.field(ti.i32, capacity)
+            for name in ("hold_until", "hold_velocity", "held"):
+                self.register(name, getattr(self, name))
+
+    @ti.func
+    def is_held(self, i):
+        """A particle whose velocity is prescribed: the solvers leave it alone."""
+        result = False
+        if ti.static(self.inflow):
+            result = self.held[i] == 1
+        return result
+
+    @ti.kernel
+    def hold(self, start: ti.i32, stop: ti.i32, until: float, vx: float, vy: float, vz: float):
+        """Particles [start, stop) move at (vx, vy, vz) until time ``until``."""
+        for i in range(start, stop):
+            self.hold_until[i] = until
+            self.hold_velocity[i] = ti.Vector([vx, vy, vz])
+            self.held[i] = 1
+            self.v[i] = ti.Vector([vx, vy, vz])
 
     def register(self, name: str, f) -> None:
         """Have ``f`` (a per-particle field) reordered with the particles and checkpointed."""

@@ -174,12 +174,15 @@ def write_esri_ascii(terrain: Heightfield, path: str | Path) -> None:
 
 # --- synthetic volcanoes (seeded) -------------------------------------------------------------
 def _smooth_noise(rng, shape, scale_cells: float) -> np.ndarray:
-    """Random field smoothed over ~scale_cells (Gaussian filter in Fourier space), unit std."""
+    """Random field smoothed over ~scale_cells (Gaussian filter in Fourier space; at most a
+    sixth of the grid), zero mean and unit standard deviation."""
+    scale_cells = min(scale_cells, min(shape) / 6.0)
     noise = rng.standard_normal(shape)
     ky = np.fft.fftfreq(shape[0])[:, None]
     kx = np.fft.fftfreq(shape[1])[None, :]
     smooth = np.real(np.fft.ifft2(np.fft.fft2(noise) * np.exp(-2 * (np.pi * scale_cells) ** 2
                                                               * (kx**2 + ky**2))))
+    smooth -= smooth.mean()
     return smooth / (smooth.std() or 1.0)
 
 

@@ -97,7 +97,7 @@ class ImplicitViscosity:
         """
         x, v = ti.static(self.state.x, self.state.v)
         for i in range(n):
-            self.solution[i] = self.previous_change[i]
+            self.solution[i] = self.previous_change[i] * (0.0 if self.state.is_held(i) else 1.0)
         for k in ti.static(range(SCALARS)):
             self.scalars[k] = 0.0
         for i in range(n):
@@ -119,13 +119,15 @@ class ImplicitViscosity:
             inverse = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
             self.inverse_diagonal[i] = inverse
             r = dt * viscous_v - (yi - dt * viscous_y)
+            if self.state.is_held(i):  # prescribed velocity: the row leaves the system
+                r = ti.Vector.zero(float, 3)
             self.residual[i] = r
             self.z[i] = inverse @ r
             self.p[i] = ti.Vector.zero(float, 3)
             self.q[i] = ti.Vector.zero(float, 3)
             self.scalars[BB] += vi.norm_sqr()
         for i in range(n):
-            w = self.apply(i, self.z, dt)
+            w = self.apply(i, self.z, dt) * (0.0 if self.state.is_held(i) else 1.0)
             self.w[i] = w
             self.scalars[GAMMA] += self.residual[i].dot(self.z[i])
             self.scalars[DELTA] += w.dot(self.z[i])
@@ -161,7 +163,7 @@ class ImplicitViscosity:
                 self.scalars[RR] = 0.0
             for i in range(n):
                 if self.active[None]:
-                    w = self.apply(i, self.z, dt)
+                    w = self.apply(i, self.z, dt) * (0.0 if self.state.is_held(i) else 1.0)
                     self.w[i] = w
                     self.scalars[GAMMA_NEW] += self.residual[i].dot(self.z[i])
                     self.scalars[DELTA] += w.dot(self.z[i])
