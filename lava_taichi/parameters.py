@@ -207,6 +207,9 @@ _DECLARATIONS = [
     _p("terrain_roughness", "", 0.08, "small-scale roughness relative to the relief", "terrain",
        low=0.0, high=1.0),
     _p("terrain_seed", "", 1, "random seed of the synthetic terrain", "terrain", low=0, kind=int),
+    _p("crater_radius", "m", 12.0, "radius of the shield's summit crater", "terrain", low=0.0,
+       low_open=True),
+    _p("crater_depth", "m", 4.0, "depth of the shield's summit crater", "terrain", low=0.0),
     _p("dem", "", "", "path of a DEM raster: ESRI ASCII grid (.asc), GeoTIFF or netCDF", "terrain",
        kind=str),
     # --- test geometries ------------------------------------------------------------------------

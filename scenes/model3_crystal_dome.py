@@ -3,8 +3,9 @@
 Paper values (SPEC section 7): vent 5.5 m across in the crater, u_c = 2e-4 m/s
 (~4.75e-3 m^3/s), d = 0.25 m, the Costa et al. (2009) law (eq. 11) with crystallization
 (eq. 12, phi0 = 0.6 -> phi_eq = 0.83 over 3 days), mu* = 1e3 Pa s by default (1e2, 1e4, 1e5 with
---set viscosity=...), up to 36 h. The lava fills the crater and then flows at low mu* or
-builds a dome with a dark, crystal-rich carapace at high mu*.
+--set viscosity=...), up to 36 h (~615 m^3 of lava). The summit crater (12 m radius, 4 m deep,
+~1000 m^3) fills and overflows; the lava flows at low mu* or builds a dome with a dark,
+crystal-rich carapace at high mu*. The preview emits 5x faster with coarser particles.
 """
 
 from lava_taichi.scene import vent_scene
@@ -18,23 +19,26 @@ PARAMETERS = {
     "vent_velocity": 2e-4,
     "vent_x": 0.0,
     "vent_y": 0.0,
-    "domain_half_width": 150.0,
+    "domain_half_width": 100.0,
     "terrain_size": 3000.0,
     "terrain_cell": 2.0,
     "terrain_relief": 400.0,
     "terrain_roughness": 0.02,
     "terrain_seed": 3,
+    "crater_radius": 12.0,
+    "crater_depth": 4.0,
     "end_time": 36 * 3600.0,
     "snapshot_interval": 3600.0,
     "max_time_step": 50.0,
 }
 PRESETS = {"preview": {"particle_diameter": 0.5, "vent_radius": 2.75, "vent_velocity": 1e-3,
-                       "end_time": 8 * 3600.0, "snapshot_interval": 1800.0,
-                       "domain_half_width": 80.0}}
+                       "end_time": 12 * 3600.0, "snapshot_interval": 1800.0,
+                       "domain_half_width": 60.0}}
 
 
 def build(params):
     terrain = shield_volcano(params.terrain_size, params.terrain_cell, params.terrain_relief,
+                             params.crater_radius, params.crater_depth,
                              roughness=params.terrain_roughness, seed=params.terrain_seed)
     return vent_scene("model3_crystal_dome", params, terrain=terrain)
 
