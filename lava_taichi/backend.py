@@ -28,6 +28,12 @@ def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = Fals
     options = {"cpu_max_num_threads": 1} if deterministic and arch == "cpu" else {}
     ti.init(arch=_ARCHS[arch], default_fp=_PRECISIONS[precision], log_level=ti.WARN,
             offline_cache=True, **options)
+    started = ti.lang.impl.current_cfg().arch
+    if arch != "cpu" and started in (ti.x64, ti.arm64):
+        ti.reset()
+        _current = None
+        raise RuntimeError(f"arch = {arch!r}: Taichi could not start that backend on this "
+                           "machine (it would fall back to the CPU); use --set arch=cpu")
     _current = wanted
 
 

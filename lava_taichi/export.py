@@ -31,6 +31,11 @@ def export_vtk(run: str | Path, out: str | Path | None = None) -> Path:
         entries.append((float(ds["time"]), target.name))
     solids = directory.path / "solids.json"
     extra = []
+    if (directory.path / "terrain.nc").is_file():
+        terrain = read_snapshot(directory.path / "terrain.nc")
+        x, y = np.meshgrid(terrain.x.values, terrain.y.values)
+        pv.StructuredGrid(x, y, terrain.z.values).extract_surface().save(out / "terrain.vtp")
+        extra.append("terrain.vtp")
     if solids.is_file():
         surface = _solid_surfaces(pv, json.loads(solids.read_text()))
         if surface is not None:

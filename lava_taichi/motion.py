@@ -18,7 +18,6 @@ class Motion:
         self.domain = tuple(domain) if domain is not None else (-math.inf, math.inf, -math.inf,
                                                                  math.inf, -math.inf)
         self.max_speed = ti.field(ti.f64, ())
-        self.fastest = ti.field(ti.i32, ())
         self.kinetic_energy = ti.field(ti.f64, ())
         self.bad = ti.field(ti.i32, ())
 
@@ -49,19 +48,14 @@ class Motion:
                 finite = finite and self.state.x[i][a] == self.state.x[i][a]
             if not finite:
                 ti.atomic_min(self.bad[None], i)
-        self.fastest[None] = -1
-        for i in range(n):
-            if ti.cast(self.state.v[i].norm_sqr(), ti.f64) == self.max_speed[None]:
-                self.fastest[None] = i
         self.max_speed[None] = ti.sqrt(self.max_speed[None])
 
-    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int, int]:
+    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int]:
         """Move the particles from time t by dt; return (max speed, kinetic energy, index of the
-        fastest particle, index of the first with a non-finite position or velocity, or -1)."""
+        first particle with a non-finite position or velocity, or -1)."""
         self._advect_and_measure(n, dt, t)
         bad = int(self.bad[None])
-        return (float(self.max_speed[None]), float(self.kinetic_energy[None]),
-                int(self.fastest[None]), -1 if bad >= n else bad)
+        return float(self.max_speed[None]), float(self.kinetic_energy[None]), -1 if bad >= n else bad
 
     @ti.kernel
     def add_gravity(self, n: ti.i32, dt: float):

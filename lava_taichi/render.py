@@ -75,6 +75,7 @@ class Frame:
     view: str = "oblique"
     window_size: tuple[int, int] = (1200, 800)
     planes: list = field(default_factory=list)
+    terrain: xr.Dataset | None = None
     vent: dict | None = None
     slice_plane: SlicePlane | None = None
 
@@ -112,7 +113,7 @@ def frame_for(datasets: list[xr.Dataset], field_name: str | None, run_info: dict
     d = float(datasets[0].attrs.get("particle_diameter", run_info.get("particle_diameter", 0.05)))
     bounds = np.stack([positions.min(0) - d, positions.max(0) + d])
     return Frame(name, clim, bounds, d, view, tuple(window_size), run_info.get("planes", []),
-                 run_info.get("vent"), slice_plane)
+                 run_info.get("terrain"), run_info.get("vent"), slice_plane)
 
 
 def render_dataset(ds: xr.Dataset, frame: Frame, path: str | Path) -> Path:
@@ -162,6 +163,8 @@ def _add_solids(plotter, pv, frame: Frame) -> None:
     lo, hi = frame.bounds
     extent = hi - lo
     centre = 0.5 * (lo + hi)
+    if frame.terrain is not None:
+        _add_terrain(plotter, pv, frame)
     for plane in frame.planes:
         normal = np.asarray(plane["normal"], dtype=float)
         point = np.asarray(plane["point"], dtype=float)
@@ -172,6 +175,20 @@ def _add_solids(plotter, pv, frame: Frame) -> None:
         surface = pv.Plane(center=foot, direction=normal, i_size=size, j_size=size,
                            i_resolution=1, j_resolution=1)
         plotter.add_mesh(surface, color="#9c8f7f", ambient=0.25, diffuse=0.8, specular=0.0)
+
+
+def _add_terrain(plotter, pv, frame: Frame) -> None:
+    """The terrain around the lava as a lit surface (light and shade from the relief)."""
+    lo, hi = frame.bounds
+    margin = 0.6 * float(np.max(hi[:2] - lo[:2]))
+    terrain = frame.terrain.sel(x=slice(lo[0] - margin, hi[0] + margin),
+                                y=slice(lo[1] - margin, hi[1] + margin))
+    if frame.slice_plane is not None or terrain.sizes["x"] < 2 or terrain.sizes["y"] < 2:
+        return
+    x, y = np.meshgrid(terrain.x.values, terrain.y.values)
+    surface = pv.StructuredGrid(x, y, terrain.z.values)
+    plotter.add_mesh(surface, color="#b9ad9b", ambient=0.2, diffuse=0.9, specular=0.05,
+                     smooth_shading=True)
 
 
 def _add_vent(plotter, pv, frame: Frame) -> None:
@@ -188,6 +205,8 @@ def run_info(directory: RunDirectory) -> dict:
     solids = directory.path / "solids.json"
     if solids.is_file():
         info.update(json.loads(solids.read_text()))
+    if (directory.path / "terrain.nc").is_file():
+        info["terrain"] = read_snapshot(directory.path / "terrain.nc")
     if (directory.path / "params.json").is_file():
         params = directory.params()
         info["particle_diameter"] = params.get("particle_diameter", {}).get("value", 0.05)

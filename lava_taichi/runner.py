@@ -23,6 +23,7 @@ from .output import RunDirectory, RunDirectoryError, read_snapshot, write_datase
 from .scene import Scene, load_script
 from .simulation import Simulation
 from .solids import describe
+from .terrain import terrain_dataset
 
 
 class RunInterrupted(RuntimeError):
@@ -53,6 +54,8 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
     if scene.vents:
         info["vent"] = scene.vents[0].describe()
     (directory.path / "solids.json").write_text(json.dumps(info))
+    if scene.terrain is not None:
+        write_dataset(terrain_dataset(scene.terrain), directory.path / "terrain.nc")
     (directory.path / "run.json").write_text(json.dumps(
         {"scene": str(Path(script).resolve()) if script else None, "overrides": overrides or {}}))
     simulation = Simulation(scene)

@@ -18,6 +18,7 @@ One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 
 
 from __future__ import annotations
 
+import math
 import time as wallclock
 from dataclasses import dataclass
 
@@ -33,12 +34,13 @@ from .neighbours import NeighbourGrid
 from .profiling import PhaseTimer
 from .rheology import Rheology
 from .scene import Scene
-from .state import ParticleState
+from .state import ParticleState, StepBackup
 from .viscosity import ImplicitViscosity
 
 
 # Steps between reorderings of the particle state by cell (memory locality; SPEC section 11).
 REORDER_INTERVAL = 16
+MAX_REJECTIONS = 3  # times a step is retried with half the dt when a solver does not converge
 
 
 class SimulationError(RuntimeError):
@@ -60,6 +62,8 @@ class StepRecord:
     viscosity_capped: int
     removed: int
     emitted_volume: float
+    rejected_steps: int  # retries of this step with half the dt after a solver hit its cap
+    unconverged: int     # 1 when a solver still missed its tolerance after the retries
     wall_time: float
 
 
@@ -90,6 +94,8 @@ class Simulation:
                                                p.particle_diameter, p.density, p.boundary_viscosity)
         self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m, scene.domain)
         self.rheology = Rheology(self.state, p)
+        self.backup = StepBackup(self.state, self.pressure, self.viscosity)
+        self._dt_cap = math.inf
         self.time = 0.0
         self.steps = 0
         self.removed = 0
@@ -161,7 +167,7 @@ class Simulation:
 
     def time_step(self, limit: float | None = None) -> float:
         p = self.params
-        dt = p.max_time_step
+        dt = min(p.max_time_step, self._dt_cap)
         if self._max_speed > 0:
             dt = min(dt, p.cfl_number * self.support_radius / self._max_speed)
         if dt < p.min_time_step:
@@ -198,22 +204,20 @@ class Simulation:
             self.pressure.compute_density_and_factor(n)
         excess_mean = float(self.pressure.excess_sum[None]) / max(n, 1)
         excess_max = float(self.pressure.excess_max[None])
-        with self.timer("divergence solve"):
-            div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
-                                                    p.max_divergence_iterations)
-        with self.timer("density solve"):
-            self.motion.add_gravity(n, dt)
-            self.pressure.warm_start_density(n, dt)
-        visc_it = 0
-        if self.viscosity is not None:
-            with self.timer("viscosity solve"):
-                visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
-                                               p.max_viscosity_iterations)
-        with self.timer("density solve"):
-            dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
-                                                  p.max_density_iterations)
+        rejected = 0
+        while True:
+            self.backup.save(n)
+            div_it, visc_it, dens_it, converged = self._solve(n, dt)
+            if converged or rejected == MAX_REJECTIONS:
+                break
+            self.backup.restore(n)  # a solver hit its cap: retry the step with half the dt
+            dt *= 0.5
+            rejected += 1
+        # after a rejection the step stays at the size that was accepted and grows back by
+        # 20 % per step that needed no retry
+        self._dt_cap = dt if rejected else self._dt_cap * 1.2
         with self.timer("advection"):
-            max_speed, energy, fastest, bad = self.motion.advect(n, dt, self.time)
+            max_speed, energy, bad = self.motion.advect(n, dt, self.time)
         with self.timer("rheology"):
             capped = self.rheology.advance(n, dt)
         self.time += dt
@@ -226,9 +230,32 @@ class Simulation:
         self._max_speed = max_speed
         record = StepRecord(self.time, dt, self.state.n, max_speed, energy, excess_mean,
                             excess_max, div_it, visc_it, dens_it, capped, self.removed,
-                            self.emitted_volume, wallclock.perf_counter() - started)
+                            self.emitted_volume, rejected, int(not converged),
+                            wallclock.perf_counter() - started)
         self.records.append(record)
         return record
+
+    def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
+        """The solves of one step; the last value tells whether every solver converged."""
+        p = self.params
+        with self.timer("divergence solve"):
+            div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
+                                                    p.max_divergence_iterations)
+        converged = div_it < p.max_divergence_iterations
+        with self.timer("density solve"):
+            self.motion.add_gravity(n, dt)
+            self.pressure.warm_start_density(n, dt)
+        visc_it = 0
+        if self.viscosity is not None:
+            with self.timer("viscosity solve"):
+                visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
+                                               p.max_viscosity_iterations)
+            converged &= self.viscosity.relative_residual() <= p.viscosity_tolerance
+        with self.timer("density solve"):
+            dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
+                                                  p.max_density_iterations)
+        converged &= self.pressure.remaining_error(n) <= p.density_tolerance
+        return div_it, visc_it, dens_it, bool(converged)
 
     def run(self, until: float, on_step=None) -> None:
         """Step until ``time == until`` exactly (the last steps are shortened to land on it)."""
@@ -241,8 +268,9 @@ class Simulation:
             self.time = until
 
     def _fastest_id(self) -> int:
-        fastest = int(self.motion.fastest[None])
-        return int(self.state.id[fastest]) if fastest >= 0 else -1
+        """Id of the fastest particle (read back only on the error path)."""
+        speeds = np.linalg.norm(self.state.to_numpy(self.state.v), axis=1)
+        return int(self.state.to_numpy(self.state.id)[np.argmax(speeds)]) if len(speeds) else -1
 
     # --- reading the state ------------------------------------------------------------------
     def positions(self) -> np.ndarray:

@@ -143,3 +143,36 @@ def _fill_scalar(f: ti.template(), value: ti.f64, start: ti.i32, count: ti.i32):
 def _fill_int(f: ti.template(), value: ti.i32, start: ti.i32, count: ti.i32):
     for k in range(count):
         f[start + k] = value
+
+
+@ti.data_oriented
+class StepBackup:
+    """Velocities and warm starts at the start of a step, to retry it with a smaller dt."""
+
+    def __init__(self, state, pressure, viscosity):
+        self.state = state
+        self.pressure = pressure.pressure
+        self.change = viscosity.previous_change if viscosity is not None else None
+        self.v = ti.Vector.field(3, float, state.capacity)
+        self.p = ti.field(float, state.capacity)
+        self.c = ti.Vector.field(3, float, state.capacity) if self.change is not None else None
+
+    @ti.kernel
+    def _copy(self, n: ti.i32, forward: ti.i32):
+        for i in range(n):
+            if forward:
+                self.v[i] = self.state.v[i]
+                self.p[i] = self.pressure[i]
+                if ti.static(self.change is not None):
+                    self.c[i] = self.change[i]
+            else:
+                self.state.v[i] = self.v[i]
+                self.pressure[i] = self.p[i]
+                if ti.static(self.change is not None):
+                    self.change[i] = self.c[i]
+
+    def save(self, n: int) -> None:
+        self._copy(n, 1)
+
+    def restore(self, n: int) -> None:
+        self._copy(n, 0)

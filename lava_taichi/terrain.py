@@ -86,6 +86,16 @@ class Heightfield:
         return np.degrees(np.arctan(np.hypot(fx, fy)))
 
 
+def terrain_dataset(terrain: Heightfield):
+    """The heightfield as an xarray Dataset (written to a run's terrain.nc for renderers)."""
+    import xarray as xr
+
+    ny, nx = terrain.shape
+    return xr.Dataset({"z": (("y", "x"), terrain.z, {"units": "m"})},
+                      coords={"x": terrain.x0 + terrain.dx * np.arange(nx),
+                              "y": terrain.y0 + terrain.dy * np.arange(ny)})
+
+
 # --- reading and writing DEMs -----------------------------------------------------------------
 def read_dem(path: str | Path, window: tuple[float, float, float] | None = None) -> Heightfield:
     """Read an ESRI ASCII grid (.asc) or a raster xarray opens (GeoTIFF via rioxarray, netCDF).

@@ -1,0 +1,76 @@
+"""Numerical stability stress runs too long for the test suite.
+
+    python benchmarks/stress.py [--steps 10000]
+
+* a resting pool for 10^4 steps (mu = 1e6 Pa s): kinetic energy and free-surface height over
+  time (no drift, no energy gain);
+* the dam break column at every viscosity 1e2 ... 1e12 Pa s for 300 steps: no NaN, bounded
+  speed, solver iterations and retries (the viscosity jump of 1e8 is in tests/test_stress.py).
+Writes benchmarks/results/stress.json and prints a summary.
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
+
+import lava_taichi as lt  # noqa: E402
+from conftest import pool_scene  # noqa: E402
+
+
+def quiescent(steps: int) -> dict:
+    simulation = lt.Simulation(pool_scene(viscosity=1e6))
+    simulation.run(0.5)
+    top0 = float(np.sort(simulation.positions()[:, 2])[-50:].mean())
+    energy0 = simulation.records[-1].kinetic_energy
+    energies, tops = [], []
+    for k in range(steps):
+        record = simulation.step()
+        energies.append(record.kinetic_energy)
+        if k % 100 == 0:
+            tops.append(float(np.sort(simulation.positions()[:, 2])[-50:].mean()) - top0)
+    return {"steps": steps, "initial_energy": energy0, "max_energy": max(energies),
+            "final_energy": energies[-1], "max_surface_drift": float(np.abs(tops).max()),
+            "max_speed": float(simulation.records[-1].max_speed)}
+
+
+def viscosity_range(steps: int = 300) -> list[dict]:
+    script = lt.load_script(ROOT / "scenes" / "dam_break.py")
+    rows = []
+    for mu in (1e2, 1e4, 1e6, 1e8, 1e10, 1e12):
+        simulation = lt.Simulation(script.build(lt.resolve(script.PARAMETERS, {
+            "particle_diameter": 0.1, "viscosity": mu})))
+        for _ in range(steps):
+            simulation.step()
+        records = simulation.records
+        rows.append({"viscosity": mu, "finite": bool(np.isfinite(simulation.positions()).all()),
+                     "max_speed": max(r.max_speed for r in records),
+                     "mean_viscosity_iterations": float(np.mean([r.viscosity_iterations
+                                                                 for r in records])),
+                     "rejected_steps": sum(r.rejected_steps for r in records),
+                     "unconverged_steps": sum(r.unconverged for r in records),
+                     "simulated_time": simulation.time})
+        print(rows[-1], flush=True)
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--steps", type=int, default=10000)
+    args = parser.parse_args()
+    result = {"quiescent_pool": quiescent(args.steps), "viscosity_range": viscosity_range()}
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "stress.json").write_text(json.dumps(result, indent=2))
+    print(json.dumps(result["quiescent_pool"], indent=2))
+
+
+if __name__ == "__main__":
+    main()

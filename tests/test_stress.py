@@ -1,0 +1,99 @@
+"""Stability stress tests: extreme and jumping viscosity, CFL, quiescence, degenerate positions,
+non-convergence, and instabilities reported with the step and the particle."""
+
+import numpy as np
+import pytest
+
+from conftest import pool_scene
+from lava_taichi import sampling
+from lava_taichi.parameters import resolve
+from lava_taichi.runner import run
+from lava_taichi.scene import Scene
+from lava_taichi.simulation import Simulation, SimulationError
+from lava_taichi.solids import floor
+
+D = 0.05
+
+
+def block_scene(velocity=(0.0, 0.0, 0.0), **overrides):
+    params = resolve({}, {"particle_diameter": D, **overrides})
+    x = sampling.box((-0.3, -0.15, 0.0), (0.3, 0.15, 0.3), D)
+    return Scene("block", params, x, np.tile(velocity, (len(x), 1)), planes=[floor()])
+
+
+def test_a_viscosity_jump_of_1e8_between_neighbours_stays_bounded():
+    simulation = Simulation(block_scene(viscosity=1e3))
+    x = simulation.positions()
+    mu = np.where(x[:, 0] < 0, 1e3, 1e11)  # two halves side by side, touching
+    simulation.state.mu.from_numpy(np.pad(mu, (0, simulation.state.capacity - len(mu))))
+    simulation.run(0.5)
+    ds = simulation.dataset()
+    speed = np.linalg.norm(ds.velocity.values, axis=1)
+    assert np.isfinite(ds.position.values).all() and np.isfinite(speed).all()
+    assert speed.max() < np.sqrt(2 * 9.81 * 0.3)  # slower than a free fall from the top
+    stiff = ds.position.values[ds.viscosity.values > 1e10]
+    assert np.abs(stiff[:, 0] - x[x[:, 0] >= 0][:, 0].mean()).max() < 0.4  # the stiff half holds
+    assert len(ds.id) == len(x) and ds.position.values[:, 2].min() > 0
+
+
+def test_the_step_follows_the_cfl_limit_of_a_fast_flow():
+    simulation = Simulation(block_scene(velocity=(4.0, 0.0, 0.0), viscosity=1e3))
+    speeds = [4.0]
+    for _ in range(20):
+        record = simulation.step()
+        assert record.dt <= 0.1 * 2 * D / speeds[-1] * (1 + 1e-9)
+        speeds.append(record.max_speed)
+    assert max(speeds) < 8.0
+
+
+def test_an_exploding_particle_stops_the_run_naming_it_and_keeps_the_output(tmp_path):
+    scene = block_scene(min_time_step=1e-5, end_time=0.1, snapshot_interval=0.05)
+    scene.velocities[17] = (0.0, 0.0, 5e3)  # CFL would need dt = 2e-6 s
+    with pytest.raises(SimulationError, match=r"particle id 17.*unstable"):
+        run(scene, tmp_path, progress=False)
+    assert (tmp_path / "snapshots" / "000000.nc").is_file()
+    assert (tmp_path / "params.json").is_file()
+
+
+def test_a_non_finite_velocity_is_reported_with_step_and_particle():
+    simulation = Simulation(block_scene())
+    v = simulation.state.v.to_numpy()
+    v[5] = np.nan
+    simulation.state.v.from_numpy(v)
+    with pytest.raises(SimulationError, match=r"step 1.*particle id .*non-finite"):
+        simulation.step()
+
+
+def test_a_resting_pool_keeps_still_for_a_thousand_steps():
+    scene = pool_scene(viscosity=1e6, layers=10, depth=0.2)
+    simulation = Simulation(scene)
+    simulation.run(0.5)  # settle the start
+    settled = simulation.records[-1].kinetic_energy
+    top = np.sort(simulation.positions()[:, 2])[-30:].mean()
+    for _ in range(1000):
+        simulation.step()
+    energies = [r.kinetic_energy for r in simulation.records[-1000:]]
+    assert max(energies) <= max(settled, 1e-6)
+    assert abs(np.sort(simulation.positions()[:, 2])[-30:].mean() - top) < 0.02 * D
+
+
+def test_particles_on_cell_faces_and_on_the_floor_surface_stay_finite():
+    r = 2 * D
+    grid = np.arange(-2, 3) * r
+    x = np.stack(np.meshgrid(grid, grid, np.arange(0, 3) * D, indexing="ij"), -1).reshape(-1, 3)
+    params = resolve({}, {"particle_diameter": D, "viscosity": 1e4})
+    simulation = Simulation(Scene("degenerate", params, x, planes=[floor()]))
+    for _ in range(50):
+        simulation.step()
+    ds = simulation.dataset()
+    assert np.isfinite(ds.position.values).all()
+    assert ds.position.values[:, 2].min() >= 0.0
+    assert np.linalg.norm(ds.velocity.values, axis=1).max() < 1.0
+
+
+def test_a_solver_at_its_cap_makes_the_step_retry_smaller_and_is_reported():
+    simulation = Simulation(block_scene(max_density_iterations=1, density_tolerance=1e-6))
+    records = [simulation.step() for _ in range(10)]
+    assert any(r.rejected_steps > 0 for r in records)
+    assert any(r.unconverged for r in records)
+    assert records[0].dt < 0.02  # the rejected first step was retried with half its dt
