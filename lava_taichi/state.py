@@ -152,10 +152,11 @@ class StepBackup:
     def __init__(self, state, pressure, viscosity):
         self.state = state
         self.pressure = pressure.pressure
-        self.change = viscosity.previous_change if viscosity is not None else None
+        self.has_viscosity = viscosity is not None
+        self.change = viscosity.previous_change if self.has_viscosity else None
         self.v = ti.Vector.field(3, float, state.capacity)
         self.p = ti.field(float, state.capacity)
-        self.c = ti.Vector.field(3, float, state.capacity) if self.change is not None else None
+        self.c = ti.Vector.field(3, float, state.capacity) if self.has_viscosity else None
 
     @ti.kernel
     def _copy(self, n: ti.i32, forward: ti.i32):
@@ -163,12 +164,12 @@ class StepBackup:
             if forward:
                 self.v[i] = self.state.v[i]
                 self.p[i] = self.pressure[i]
-                if ti.static(self.change is not None):
+                if ti.static(self.has_viscosity):
                     self.c[i] = self.change[i]
             else:
                 self.state.v[i] = self.v[i]
                 self.pressure[i] = self.p[i]
-                if ti.static(self.change is not None):
+                if ti.static(self.has_viscosity):
                     self.change[i] = self.c[i]
 
     def save(self, n: int) -> None:

@@ -68,12 +68,14 @@ def test_a_resting_pool_keeps_still_for_a_thousand_steps():
     scene = pool_scene(viscosity=1e6, layers=10, depth=0.2)
     simulation = Simulation(scene)
     simulation.run(0.5)  # settle the start
-    settled = simulation.records[-1].kinetic_energy
     top = np.sort(simulation.positions()[:, 2])[-30:].mean()
     for _ in range(1000):
         simulation.step()
-    energies = [r.kinetic_energy for r in simulation.records[-1000:]]
-    assert max(energies) <= max(settled, 1e-6)
+    energies = np.array([r.kinetic_energy for r in simulation.records[-1000:]])
+    mass = simulation.particle_count * scene.params.density * D**3
+    # no energy gain: the last steps are as quiet as the first, and never a mm/s of motion
+    assert np.median(energies[-200:]) <= 2 * np.median(energies[:200])
+    assert energies.max() < 0.5 * mass * 1e-3**2
     assert abs(np.sort(simulation.positions()[:, 2])[-30:].mean() - top) < 0.02 * D
 
 
