@@ -87,6 +87,27 @@ def vent_scene(name: str, params: Params, terrain: Heightfield | None = None,
                  vents=[vent], domain=domain)
 
 
+# The flank and vent of the paper's models 1 and 2 (SPEC section 7): 8 km x 8 km, a vent of
+# radius 15 m with u_c = 0.1 m/s (~71 m^3/s), particles of 0.5 m, dt <= 0.01 s; and the preview
+# both scenes share (coarse particles, 4 minutes of eruption).
+FLANK_PARAMETERS = {
+    "particle_diameter": 0.5, "vent_radius": 15.0, "vent_velocity": 0.1, "vent_x": 4000.0,
+    "vent_y": 1200.0, "domain_half_width": 1500.0, "terrain_size": 8000.0, "terrain_cell": 20.0,
+    "terrain_relief": 800.0, "terrain_roughness": 0.08, "terrain_seed": 1, "max_time_step": 0.01,
+}
+FLANK_PREVIEW = {"particle_diameter": 2.5, "vent_radius": 12.5, "end_time": 240.0,
+                 "snapshot_interval": 20.0, "max_time_step": 0.1, "domain_half_width": 600.0}
+
+
+def flank_scene(name: str, params: Params) -> Scene:
+    """A vent on the synthetic volcano flank of models 1 and 2."""
+    from .terrain import volcano_flank
+
+    terrain = volcano_flank(params.terrain_size, params.terrain_cell, params.terrain_relief,
+                            params.terrain_roughness, seed=params.terrain_seed)
+    return vent_scene(name, params, terrain=terrain)
+
+
 def load_script(path: str | Path) -> ModuleType:
     """Import a scene script (a file declaring PARAMETERS and build)."""
     path = Path(path)

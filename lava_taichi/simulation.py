@@ -119,6 +119,7 @@ class Simulation:
         ds = xr.Dataset(data)
         ds.attrs.update(time=self.time, steps=self.steps, removed=self.removed,
                         next_id=self.state.next_id, max_speed=self._max_speed,
+                        dt_cap=self._dt_cap,
                         pushed_out=int(self.boundary.pushed_out[None]),
                         entered_layers=[e.entered for e in self.emissions] or [0],
                         scene=self.scene.name)
@@ -131,6 +132,7 @@ class Simulation:
         self.steps = int(ds.attrs["steps"])
         self.removed = int(ds.attrs["removed"])
         self._max_speed = float(ds.attrs["max_speed"])
+        self._dt_cap = float(ds.attrs["dt_cap"])
         self.boundary.pushed_out[None] = int(ds.attrs["pushed_out"])
         for emission, layers in zip(self.emissions, np.atleast_1d(ds.attrs["entered_layers"])):
             emission.entered = int(layers)

@@ -78,6 +78,21 @@ def test_no_particle_ends_below_a_rough_terrain():
     assert (x[:, 2] - ground).min() > -0.2 * 0.5
 
 
+def test_capacity_grows_without_losing_state():
+    params = resolve(VENT, {"particle_diameter": 0.1, "vent_radius": 0.3, "vent_velocity": 0.5,
+                            "slope_angle": 0.0, "domain_half_width": 20.0})
+    scene = vent_scene("grow", params, planes=[tilted_plane(0.0)])
+    scene.capacity = 150  # far too small for 2 s of eruption
+    simulation = Simulation(scene)
+    simulation.run(1.0)
+    ids = set(simulation.dataset().id.values)
+    simulation.run(2.0)
+    assert simulation.state.capacity > 150
+    assert ids <= set(simulation.dataset().id.values)
+    assert simulation.emitted_volume == pytest.approx(0.5 * np.pi * 0.09 * 2.0, rel=0.05)
+    assert len(simulation.records) == simulation.steps
+
+
 def test_particles_leaving_the_window_are_removed_and_counted():
     params = resolve(VENT, {"particle_diameter": 0.1, "vent_radius": 0.3, "vent_velocity": 1.0,
                           "slope_angle": 30.0, "domain_half_width": 0.8, "viscosity": 10.0})
