@@ -126,21 +126,25 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
     for code in sorted({r["code"] for r in rows}, key=lambda c: c != "lava_taichi"):
         marker = "o" if code == "lava_taichi" else "s"
-        mine = [r for r in rows if r["code"] == code]
-        if not mine:
-            continue
+        mine = [r for r in rows if r["code"] == code and abs(r["front_error"]) < 1.0]
+        failed = [r for r in rows if r["code"] == code and abs(r["front_error"]) >= 1.0]
         t = [r["wall_time"] for r in mine]
         for ax, key in zip(axes, ("front_error", "profile_error")):
             values = [100 * abs(r[key]) for r in mine]
-            ax.plot(t, values, marker=marker, label=code)
+            line, = ax.plot(t, values, marker=marker, label=code)
             for r, x, y in zip(mine, t, values):
                 ax.annotate(f"d={r['particle_diameter']:g}", (x, y), fontsize=7,
                             textcoords="offset points", xytext=(4, 4))
+            for r in failed:  # runs that blew up
+                ax.plot(r["wall_time"], 100, "x", color=line.get_color(), ms=9)
+                ax.annotate(f"d={r['particle_diameter']:g} unstable", (r["wall_time"], 100),
+                            fontsize=7, textcoords="offset points", xytext=(4, -10))
     for ax, title in zip(axes, ("|front error| (%)", "profile error (%)")):
         ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.set_xlabel("wall time of the run (s)")
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
@@ -162,7 +166,14 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a lava_taichi parameter for every run")
     parser.add_argument("--output", default="dam_break", help="result file stem")
+    parser.add_argument("--replot", action="store_true", help="redraw the PNG and the table "
+                        "from the stored JSON without running")
     args = parser.parse_args()
+    if args.replot:
+        rows = json.loads((RESULTS / f"{args.output}.json").read_text())
+        plot(rows, RESULTS / f"{args.output}.png")
+        print(table(rows))
+        return
     overrides = lt.parameters.parse_assignments(args.set)
     ours = lt.resolve(lt.load_script(SCENE).PARAMETERS, overrides).max_time_step
     references = [] if args.reference is None else (args.reference or sorted({0.005, ours}))

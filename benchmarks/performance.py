@@ -65,6 +65,9 @@ def phases(steps: int = 40) -> dict:
 
 
 def scaling(sizes: list[float], steps: int = 6) -> list[dict]:
+    """Time per step and per neighbour pass against N. Solver iterations grow with resolution
+    (a Jacobi pressure solve needs more sweeps across more layers), so the cost of one pass over
+    all particles and their neighbours is what must stay linear in N."""
     rows = []
     script = lt.load_script(SCENE)
     for n in sizes:
@@ -74,14 +77,14 @@ def scaling(sizes: list[float], steps: int = 6) -> list[dict]:
         simulation = lt.Simulation(script.build(params))
         simulation.step()  # compile
         simulation.step()
-        times = []
-        for _ in range(steps):
-            times.append(simulation.step().wall_time)
+        records = [simulation.step() for _ in range(steps)]
         rows.append({"particles": simulation.particle_count, "particle_diameter": d,
-                     "time_per_step": statistics.median(times),
+                     "time_per_step": statistics.median(r.wall_time for r in records),
+                     "time_per_pass": statistics.median(r.wall_time / passes(r) for r in records),
+                     "passes_per_step": statistics.mean(passes(r) for r in records),
                      "bytes_per_particle": sum(per_particle_bytes(simulation).values())})
-        print(f"N = {simulation.particle_count}: {1e3 * rows[-1]['time_per_step']:.1f} ms/step",
-              flush=True)
+        print(f"N = {simulation.particle_count}: {1e3 * rows[-1]['time_per_step']:.1f} ms/step, "
+              f"{1e3 * rows[-1]['time_per_pass']:.2f} ms/pass", flush=True)
     return rows
 
 
@@ -106,20 +109,22 @@ def compile_times() -> dict:
     return {"cold_cache": times[0], "warm_cache": times[1]}
 
 
-def plot(rows: list[dict], path: Path, exponent: float) -> None:
+def plot(rows: list[dict], path: Path, exponent: float, step_exponent: float) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     n = np.array([r["particles"] for r in rows])
-    t = np.array([r["time_per_step"] for r in rows])
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    ax.loglog(n, 1e3 * t, "o-", label="lava_taichi, 2 CPU cores")
-    ax.loglog(n, 1e3 * t[0] * n / n[0], "k:", label="linear in N")
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for key, label, k in (("time_per_step", "per step", step_exponent),
+                          ("time_per_pass", "per neighbour pass", exponent)):
+        t = 1e3 * np.array([r[key] for r in rows])
+        ax.loglog(n, t, "o-", label=f"{label}: ~ N^{k:.2f}")
+        ax.loglog(n, t[0] * n / n[0], "k:", lw=0.8)
     ax.set_xlabel("particles N")
-    ax.set_ylabel("wall time per step (ms)")
-    ax.set_title(f"Time per step against N: t ~ N^{exponent:.2f}")
+    ax.set_ylabel("wall time (ms)")
+    ax.set_title("Dam break column, 2 CPU cores (dotted: linear in N)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -135,13 +140,13 @@ def main() -> None:
     result = {"phases": phases(), "compile": compile_times()}
     rows = scaling(args.sizes)
     n = np.array([r["particles"] for r in rows])
-    t = np.array([r["time_per_step"] for r in rows])
-    exponent = float(np.polyfit(np.log(n), np.log(t), 1)[0])
-    result.update(scaling=rows, scaling_exponent=exponent)
+    exponent = float(np.polyfit(np.log(n), np.log([r["time_per_pass"] for r in rows]), 1)[0])
+    step_exponent = float(np.polyfit(np.log(n), np.log([r["time_per_step"] for r in rows]), 1)[0])
+    result.update(scaling=rows, scaling_exponent=exponent, step_exponent=step_exponent)
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "performance.json").write_text(json.dumps(result, indent=2))
-    plot(rows, out / "performance.png", exponent)
+    plot(rows, out / "performance.png", exponent, step_exponent)
     p = result["phases"]
     print(f"\nper phase, dam break d = 0.05 m ({p['particles']} particles, "
           f"{1e3 * p['wall_per_step']:.1f} ms per step):")
@@ -156,10 +161,13 @@ def main() -> None:
           f"per core; {sum(p['bytes_per_particle'].values())} bytes per particle "
           f"{p['bytes_per_particle']}")
     print(f"compile and first step: cold cache {result['compile']['cold_cache']:.1f} s, warm "
-          f"{result['compile']['warm_cache']:.1f} s; scaling exponent {exponent:.3f}")
-    print("| N | ms per step | bytes per particle |\n|---|---|---|")
+          f"{result['compile']['warm_cache']:.1f} s; exponent per pass {exponent:.3f}, per step "
+          f"{step_exponent:.3f}")
+    print("| N | ms per step | passes per step | ms per pass | bytes per particle |")
+    print("|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['particles']} | {1e3 * r['time_per_step']:.1f} | {r['bytes_per_particle']} |")
+        print(f"| {r['particles']} | {1e3 * r['time_per_step']:.1f} | {r['passes_per_step']:.0f} | "
+              f"{1e3 * r['time_per_pass']:.2f} | {r['bytes_per_particle']} |")
 
 
 if __name__ == "__main__":

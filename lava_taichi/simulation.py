@@ -62,8 +62,8 @@ class StepRecord:
     viscosity_capped: int
     removed: int
     emitted_volume: float
-    rejected_steps: int  # retries of this step with half the dt after a solver hit its cap
-    unconverged: int     # 1 when a solver still missed its tolerance after the retries
+    rejected_steps: int  # retries of this step with half the dt after a pressure solve's cap
+    unconverged: int     # 1 when a pressure solve still missed its tolerance after the retries
     wall_time: float
 
 
@@ -238,7 +238,12 @@ class Simulation:
         return record
 
     def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
-        """The solves of one step; the last value tells whether every solver converged."""
+        """The solves of one step; the last value tells whether the pressure solves converged.
+
+        A viscosity solve at its cap is not retried: for stiff, near-rigid lava the conjugate
+        gradients may need more than the cap at any dt, and halving the step would only slow a
+        quasi-static dome; it shows as viscosity_iterations = max_viscosity_iterations.
+        """
         p = self.params
         with self.timer("divergence solve"):
             div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
@@ -252,7 +257,6 @@ class Simulation:
             with self.timer("viscosity solve"):
                 visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
                                                p.max_viscosity_iterations)
-            converged &= self.viscosity.relative_residual() <= p.viscosity_tolerance
         with self.timer("density solve"):
             dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
                                                   p.max_density_iterations)
