@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from dam_break import run_lava_taichi  # noqa: E402
+from lava_taichi.figures import pyplot  # noqa: E402
 
 TOLERANCES = {
     "loose": {"density_tolerance": 1e-3, "divergence_tolerance": 1e-2, "viscosity_tolerance": 5e-2},
@@ -52,10 +53,7 @@ def order(rows: list[dict], key: str) -> float:
 
 
 def plot(runs: list[dict], sweep: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
     for mu, marker in ((1e3, "o"), (1e2, "^")):

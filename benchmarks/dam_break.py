@@ -28,6 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 import lava_taichi as lt  # noqa: E402
 from lava_taichi import huppert, sampling  # noqa: E402
+from lava_taichi.figures import pyplot  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 SCENE = ROOT / "scenes" / "dam_break.py"
@@ -121,10 +122,7 @@ def table(rows: list[dict]) -> str:
 
 
 def plot(rows: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
     for code in sorted({r["code"] for r in rows}, key=lambda c: c != "lava_taichi"):

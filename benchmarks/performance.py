@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import lava_taichi as lt  # noqa: E402
+from lava_taichi.figures import pyplot  # noqa: E402
 from lava_taichi.profiling import per_particle_bytes  # noqa: E402
 
 SCENE = ROOT / "scenes" / "dam_break.py"
@@ -110,10 +111,7 @@ def compile_times() -> dict:
 
 
 def plot(rows: list[dict], path: Path, exponent: float, step_exponent: float) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     n = np.array([r["particles"] for r in rows])
     fig, ax = plt.subplots(figsize=(6.5, 4.5))

@@ -5,7 +5,7 @@
 Runs the dam break (SPEC section 6) with the constant, age and crystal laws at the same particle
 count, for the same number of steps from the same start, and reports the median wall time per
 step (first step excluded: compilation) and the bytes each particle slot holds, by component.
-Writes benchmarks/results/physics_cost.json and prints the README table.
+Writes benchmarks/results/physics_cost.json and physics_cost.png and prints the README table.
 """
 
 import argparse
@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import lava_taichi as lt  # noqa: E402
+from lava_taichi.figures import pyplot  # noqa: E402
 from lava_taichi.profiling import per_particle_bytes  # noqa: E402
 
 LAWS = ("constant", "age", "crystal")
@@ -40,6 +41,20 @@ def measure(law: str, d: float, steps: int) -> dict:
             "snapshot_variables": sorted(simulation.dataset().data_vars)}
 
 
+def plot(rows: list[dict], path: Path) -> None:
+    plt = pyplot()
+    fig, (time_axis, memory_axis) = plt.subplots(1, 2, figsize=(9, 3.8))
+    laws = [r["law"] for r in rows]
+    time_axis.bar(laws, [1e3 * r["time_per_step"] for r in rows], color="C0")
+    time_axis.set_ylabel("wall time per step (ms)")
+    memory_axis.bar(laws, [r["bytes_per_particle"] for r in rows], color="C1")
+    memory_axis.set_ylabel("bytes per particle")
+    fig.suptitle(f"Rheology cost, dam break with {rows[0]['particles']} particles, 2 CPU cores")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -60,6 +75,7 @@ def main() -> None:
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "physics_cost.json").write_text(json.dumps(rows, indent=2))
+    plot(rows, out / "physics_cost.png")
     base = rows[0]["time_per_step"]
     print("| rheology | particles | ms per step | vs constant | bytes per particle | "
           "extra snapshot fields |")

@@ -4,7 +4,7 @@
 
 Renders synthetic snapshots (a dome of lava coloured by crystal fraction over a floor) with the
 same code path as ``lava-taichi render``; medians of a few frames per count. Writes
-benchmarks/results/render.json and prints the README table.
+benchmarks/results/render.json and render.png and prints the README table.
 """
 
 import argparse
@@ -21,6 +21,7 @@ import xarray as xr
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from lava_taichi.figures import pyplot  # noqa: E402
 from lava_taichi.render import frame_for, render_dataset  # noqa: E402
 
 
@@ -36,6 +37,20 @@ def dome(count: int, rng) -> xr.Dataset:
     ds["time"] = xr.DataArray(3600.0)
     ds.attrs["particle_diameter"] = d
     return ds
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.loglog([r["particles"] for r in rows], [r["seconds_per_frame"] for r in rows], "o-")
+    ax.set_xlabel("particles")
+    ax.set_ylabel("seconds per frame")
+    width, height = rows[0]["size"]
+    ax.set_title(f"Offscreen pyvista render ({width}x{height}), software OpenGL, 2 cores")
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def main() -> None:
@@ -66,6 +81,7 @@ def main() -> None:
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "render.json").write_text(json.dumps(rows, indent=2))
+    plot(rows, out / "render.png")
     print(f"\n| particles | s per frame ({size[0]}x{size[1]}) | frames per second |")
     print("|---|---|---|")
     for r in rows:

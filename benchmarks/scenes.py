@@ -1,13 +1,13 @@
 """Each scene's preview: particles, steps, wall time, time per simulated second, mean time step.
 
-    python benchmarks/scenes.py [--scenes vent_on_plane model1_constant_viscosity ...]
+    python benchmarks/scenes.py [--scenes vent_on_plane model1_constant_viscosity ...] [--keep DIR]
 
 Runs ``lava-taichi run SCENE --preset preview`` for every scene (each in its own process, as a
 user would) and reads the run's diagnostics. The paper's cost anchor (SPEC section 8): model 1
 at d = 0.5 m, up to ~1e6 particles (growing from none: ~5e5 on average), 2000 s at
 dt <= 0.01 s (2e5 steps) in under 10 h on 18 Xeon cores, i.e. ~6.5 core-microseconds per
 particle-step; ours is reported the same way, on this machine's cores.
-Writes benchmarks/results/scenes.json and prints the README table.
+Writes benchmarks/results/scenes.json and scenes.png and prints the README table.
 """
 
 import argparse
@@ -19,10 +19,13 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from lava_taichi.figures import pyplot  # noqa: E402
+
 SCENES = ["vent_on_plane", "model1_constant_viscosity", "model2_age_viscosity",
           "model3_crystal_dome", "real_dem_dome"]
 # paper, SPEC section 8: ~1e6 particles (growing from 0: mean ~5e5), 2000 s / 0.01 s steps,
@@ -51,18 +54,40 @@ def run(scene: str, work: Path) -> dict:
     }
 
 
+def plot(rows: list[dict], path: Path) -> None:
+    plt = pyplot()
+    fig, (cost_axis, dt_axis) = plt.subplots(1, 2, figsize=(12, 4))
+    names = [r["scene"].replace("_", "\n", 1) for r in rows]
+    cost_axis.bar(names, [r["core_us_per_particle_step"] for r in rows])
+    cost_axis.axhline(PAPER_CORE_US_PER_PARTICLE_STEP, color="k", ls="--",
+                      label="paper, model 1 on 18 Xeon cores")
+    cost_axis.set_ylabel("core-µs per particle-step")
+    cost_axis.legend()
+    dt_axis.bar(names, [r["mean_dt"] for r in rows], color="C1")
+    dt_axis.set_yscale("log")
+    dt_axis.set_ylabel("mean time step (s)")
+    for axis in (cost_axis, dt_axis):
+        axis.tick_params(axis="x", labelsize=7)
+    fig.suptitle("Scene previews (--preset preview), 2 CPU cores")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenes", nargs="+", default=SCENES)
+    parser.add_argument("--keep", type=Path, help="keep the run directories here (to render them)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as work:
-        rows = [run(scene, Path(work)) for scene in args.scenes]
+        rows = [run(scene, args.keep or Path(work)) for scene in args.scenes]
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "scenes.json").write_text(json.dumps(
         {"paper_core_us_per_particle_step": PAPER_CORE_US_PER_PARTICLE_STEP, "rows": rows},
         indent=2))
+    plot(rows, out / "scenes.png")
     print("| scene (preview) | particles at end | steps | simulated | wall time (s) | "
           "s per simulated s | mean dt (s) | core-µs per particle-step |")
     print("|---|---|---|---|---|---|---|---|")

@@ -6,7 +6,7 @@
   time (no drift, no energy gain);
 * the dam break column at every viscosity 1e2 ... 1e12 Pa s for 300 steps: no NaN, bounded
   speed, solver iterations and retries (the viscosity jump of 1e8 is in tests/test_stress.py).
-Writes benchmarks/results/stress.json and prints a summary.
+Writes benchmarks/results/stress.json and stress.png and prints a summary.
 """
 
 import argparse
@@ -22,6 +22,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import lava_taichi as lt  # noqa: E402
 from conftest import pool_scene  # noqa: E402
+from lava_taichi.figures import pyplot  # noqa: E402
 
 
 def quiescent(steps: int) -> dict:
@@ -37,7 +38,33 @@ def quiescent(steps: int) -> dict:
             tops.append(float(np.sort(simulation.positions()[:, 2])[-50:].mean()) - top0)
     return {"steps": steps, "initial_energy": energy0, "max_energy": max(energies),
             "final_energy": energies[-1], "max_surface_drift": float(np.abs(tops).max()),
-            "max_speed": float(simulation.records[-1].max_speed)}
+            "max_speed": float(simulation.records[-1].max_speed),
+            "energy_every_100_steps": energies[::100], "surface_drift_every_100_steps": tops}
+
+
+def plot(result: dict, path: Path) -> None:
+    plt = pyplot()
+    pool, rows = result["quiescent_pool"], result["viscosity_range"]
+    fig, (energy_axis, drift_axis, speed_axis) = plt.subplots(1, 3, figsize=(15, 4))
+    steps = 100 * np.arange(len(pool["energy_every_100_steps"]))
+    energy_axis.semilogy(steps, pool["energy_every_100_steps"])
+    energy_axis.axhline(pool["initial_energy"], color="k", ls=":", label="at the start")
+    energy_axis.set_xlabel("step")
+    energy_axis.set_ylabel("kinetic energy (J)")
+    energy_axis.set_title("resting pool, mu = 1e6 Pa s")
+    energy_axis.legend()
+    drift_axis.plot(steps, 1e3 * np.array(pool["surface_drift_every_100_steps"]))
+    drift_axis.set_xlabel("step")
+    drift_axis.set_ylabel("free-surface height change (mm)")
+    speed_axis.loglog([r["viscosity"] for r in rows], [r["max_speed"] for r in rows], "o-")
+    speed_axis.set_xlabel("viscosity (Pa s)")
+    speed_axis.set_ylabel("max speed over 300 steps (m/s)")
+    speed_axis.set_title("dam break column, d = 0.1 m")
+    for axis in (energy_axis, drift_axis, speed_axis):
+        axis.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def viscosity_range(steps: int = 300) -> list[dict]:
@@ -69,6 +96,7 @@ def main() -> None:
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "stress.json").write_text(json.dumps(result, indent=2))
+    plot(result, out / "stress.png")
     print(json.dumps(result["quiescent_pool"], indent=2))
 
 

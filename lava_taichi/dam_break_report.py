@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import huppert
+from .figures import pyplot
 
 
 def measure(simulation) -> huppert.Profile:
@@ -17,10 +18,7 @@ def measure(simulation) -> huppert.Profile:
 
 
 def plot_profile(profile: huppert.Profile, path: Path, label: str = "lava_taichi") -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.step(profile.radius, profile.column_height, where="mid", label=label)

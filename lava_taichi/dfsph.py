@@ -14,9 +14,12 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   is already divergence-free (the common case after a viscous step) costs no further pass; it
   starts from zero (a warm start measured no fewer iterations);
 * constant-density solver: drives rho*_i = rho_i + dt rate_i -> rho0 until
-  mean(max(rho* - rho0, 0)) / rho0 is below ``density_tolerance``, starting from the previous
-  step's pressure P where the fluid is compressing: the hydrostatic load persists from step to
-  step, and the full warm start cuts its iterations about threefold.
+  mean(max(rho* - rho0, 0)) / rho0 is below ``density_tolerance``, starting from half the
+  previous step's pressure P where the fluid is compressing. The solve is one-sided (it only
+  corrects compression), so whatever a warm start over-expands stays expanded: starting from
+  the full previous pressure cut the iterations threefold but put the dam-break front 3-4 %
+  ahead and doubled its profile error at d = 0.05 m; half of it is as accurate as a cold start
+  (front +0.1 %, profile 4.3 %) with fewer iterations.
 
 Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
 so Python reads one flag per chunk instead of an error per iteration.
@@ -29,6 +32,7 @@ import taichi as ti
 
 from .sph_kernel import W
 
+WARM_START_FACTOR = 0.5  # of the previous pressure (see the module docstring)
 CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
 # A divergence is not corrected where fewer than 20 neighbours (SPLisHSPlasH's 3-D threshold for
 # support 2d) are in reach; the solid counts with the neighbours a full support would hold.
@@ -119,14 +123,14 @@ class DFSPH:
     # --- warm start of the density solve --------------------------------------------------
     @ti.kernel
     def _warm_start(self, n: ti.i32, dt: float):
-        """Start from the previous pressure, only where the fluid is about to compress, so a
-        warm start never pushes apart a free surface or an expanding region (as SPLisHSPlasH)."""
-        for i in range(n):
+        """Start from WARM_START_FACTOR times the previous pressure, only where the fluid is
+        about to compress, so a warm start never pushes apart a free surface or an expanding
+        region (as SPLisHSPlasH)."""
+        for i in range(n):  # density_rate reads velocities only: P may be set in this pass
             compressing = self.state.rho[i] + dt * self.density_rate(i) > self.rho0
-            self.increment[i] = self.pressure[i] if compressing and not self.state.is_held(i) \
-                else 0.0
-        for i in range(n):
-            self.pressure[i] = self.increment[i]
+            keep = compressing and not self.state.is_held(i)
+            self.pressure[i] = WARM_START_FACTOR * self.pressure[i] if keep else 0.0
+        for i in range(n):  # a pass of its own: every neighbour's P is set before it is read
             self.correct_velocity(i, self.pressure, dt)
 
     @ti.func
@@ -186,7 +190,7 @@ class DFSPH:
                 self.iterations[None] += 1
 
     def warm_start_density(self, n: int, dt: float) -> None:
-        """Apply the previous step's pressure (where compressing) before the iterations."""
+        """Apply WARM_START_FACTOR times the previous pressure (where compressing) before the iterations."""
         self._warm_start(n, dt)
 
     def solve_density(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:

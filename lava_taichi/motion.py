@@ -20,10 +20,12 @@ class Motion:
         self.max_speed = ti.field(ti.f64, ())
         self.kinetic_energy = ti.field(ti.f64, ())
         self.bad = ti.field(ti.i32, ())
+        self.left = ti.field(ti.i32, ())
 
     @ti.kernel
     def _advect_and_measure(self, n: ti.i32, dt: float, t: float):
         x_min, x_max, y_min, y_max, z_min = ti.static(self.domain)
+        self.left[None] = 0
         for i in range(n):
             if ti.static(self.state.inflow):
                 if self.state.held[i]:
@@ -36,6 +38,8 @@ class Motion:
             inside = (p[0] >= x_min and p[0] <= x_max and p[1] >= y_min and p[1] <= y_max
                       and p[2] >= z_min)
             self.state.alive[i] = 1 if inside else 0
+            if not inside:
+                self.left[None] += 1
         self.max_speed[None] = 0.0
         self.kinetic_energy[None] = 0.0
         self.bad[None] = n
@@ -50,12 +54,14 @@ class Motion:
                 ti.atomic_min(self.bad[None], i)
         self.max_speed[None] = ti.sqrt(self.max_speed[None])
 
-    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int]:
+    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int, int]:
         """Move the particles from time t by dt; return (max speed, kinetic energy, index of the
-        first particle with a non-finite position or velocity, or -1)."""
+        first particle with a non-finite position or velocity or -1, particles that left the
+        domain: marked with alive = 0, dropped by the next sort)."""
         self._advect_and_measure(n, dt, t)
         bad = int(self.bad[None])
-        return float(self.max_speed[None]), float(self.kinetic_energy[None]), -1 if bad >= n else bad
+        return (float(self.max_speed[None]), float(self.kinetic_energy[None]),
+                -1 if bad >= n else bad, int(self.left[None]))
 
     @ti.kernel
     def add_gravity(self, n: ti.i32, dt: float):

@@ -2,12 +2,13 @@
 
 Each step the particles are sorted by the hash bucket of their cell (counting sort: count,
 prefix sum, scatter), the particle state is reordered in that order so neighbours lie close in
-memory, and every particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and
-reused by every pass of the step (SPEC section 11: lists are 4-6x faster than searching cells in
-each pass), with the kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets
-grad W_ij = slope_ij x_ij without a square root. The grid is hashed (Teschner et al. 2003), so it needs no domain bounds and costs
-memory in proportion to the particle count, not to the terrain's extent. Within a bucket the
-particles keep their previous relative order, so the sort, and with it every sum over
+memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous, in Morton order), and every
+particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and reused by every pass
+of the step (SPEC section 11: lists are 4-6x faster than searching cells in each pass), with the
+kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij
+without a square root. The grid is hashed (Teschner et al. 2003), so it needs no domain bounds
+and costs memory in proportion to the particle count, not to the terrain's extent. Within a
+bucket the particles keep their previous relative order, so the sort, and with it every sum over
 neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
 returns the permutation to apply); in between, lists reach particles through ``order``.
 """
@@ -30,9 +31,25 @@ def cell_of(x, inv_r):
 
 
 @ti.func
+def _spread(v):
+    """Bits 0, 1, 2 of v moved to bits 0, 3, 6: one axis's share of a 9-bit Morton code."""
+    return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4)
+
+
+@ti.func
 def hash_of(cell):
-    c = cell.cast(ti.u32)
-    return (c[0] * ti.u32(73856093)) ^ (c[1] * ti.u32(19349663)) ^ (c[2] * ti.u32(83492791))
+    """Cells in blocks of 8 x 8 x 8 take 512 consecutive values in Morton order, so the cells
+    around a particle, and their particles after the sort, lie close in memory; the blocks are
+    spread by the hash of Teschner et al. (2003), mixed so that its low bits (the bucket) depend
+    on every bit of the block coordinates."""
+    c = cell.cast(ti.u32)  # two's complement: & 7 and >> 3 are floor-mod and floor-div by 8
+    local = _spread(c[0] & 7) | (_spread(c[1] & 7) << 1) | (_spread(c[2] & 7) << 2)
+    block = c >> 3
+    h = ((block[0] * ti.u32(73856093)) ^ (block[1] * ti.u32(19349663))
+         ^ (block[2] * ti.u32(83492791)))
+    h = (h ^ (h >> 16)) * ti.u32(0x85EBCA6B)  # the finalizer of MurmurHash3
+    h = (h ^ (h >> 13)) * ti.u32(0xC2B2AE35)
+    return ((h ^ (h >> 16)) << 9) | local
 
 
 @ti.func

@@ -61,6 +61,7 @@ class StepRecord:
     density_iterations: int
     viscosity_capped: int
     removed: int
+    pushed_out: int      # particle centres returned to a solid's surface so far
     emitted_volume: float
     rejected_steps: int  # retries of this step with half the dt after a pressure solve's cap
     unconverged: int     # 1 when a pressure solve still missed its tolerance after the retries
@@ -194,8 +195,7 @@ class Simulation:
             if alive < n or self.steps % REORDER_INTERVAL == 0:
                 self.state.permute(self.grid.order)  # also moves removed particles to the end
                 self.grid.forget_order(alive)
-                self.removed += n - alive
-                self.state.n = n = alive
+                self.state.n = n = alive  # those that left were counted in the step they left
             most = self.grid.build(self.state.x, n)
         if most > p.max_neighbours:
             raise SimulationError(
@@ -219,7 +219,8 @@ class Simulation:
         # 20 % per step that needed no retry
         self._dt_cap = dt if rejected else self._dt_cap * 1.2
         with self.timer("advection"):
-            max_speed, energy, bad = self.motion.advect(n, dt, self.time)
+            max_speed, energy, bad, left = self.motion.advect(n, dt, self.time)
+        self.removed += left
         with self.timer("rheology"):
             capped = self.rheology.advance(n, dt)
         self.time += dt
@@ -230,10 +231,10 @@ class Simulation:
                 f"step {self.steps}, t = {self.time:.6g} s: particle id "
                 f"{int(self.state.id[bad])} has a non-finite position or velocity")
         self._max_speed = max_speed
-        record = StepRecord(self.time, dt, self.state.n, max_speed, energy, excess_mean,
+        record = StepRecord(self.time, dt, self.state.n - left, max_speed, energy, excess_mean,
                             excess_max, div_it, visc_it, dens_it, capped, self.removed,
-                            self.emitted_volume, rejected, int(not converged),
-                            wallclock.perf_counter() - started)
+                            int(self.boundary.pushed_out[None]), self.emitted_volume, rejected,
+                            int(not converged), wallclock.perf_counter() - started)
         self.records.append(record)
         return record
 
@@ -280,7 +281,11 @@ class Simulation:
 
     # --- reading the state ------------------------------------------------------------------
     def positions(self) -> np.ndarray:
-        return self.state.to_numpy(self.state.x)
+        """Positions of the particles in the domain (those that just left it are not)."""
+        return self.state.to_numpy(self.state.x)[self._in_domain()]
+
+    def _in_domain(self) -> np.ndarray:
+        return self.state.to_numpy(self.state.alive).astype(bool)
 
     def in_conduit(self) -> np.ndarray:
         """Mask of the particles still rising in a vent's conduit (not yet lava on the ground)."""
@@ -292,7 +297,7 @@ class Simulation:
         """The lava particles now (conduit particles left out), as an xarray Dataset (the
         snapshot format)."""
         s = self.state
-        keep = ~self.in_conduit()
+        keep = ~self.in_conduit() & self._in_domain()
         data = {
             "position": (("particle", "axis"), s.to_numpy(s.x)[keep], {"units": "m"}),
             "velocity": (("particle", "axis"), s.to_numpy(s.v)[keep], {"units": "m s-1"}),

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from .figures import pyplot
+
 
 @dataclass(frozen=True)
 class SlicePlane:
@@ -150,10 +152,7 @@ def analyse(ds: xr.Dataset, plane: SlicePlane, field: str, threshold: float,
 
 
 def plot_analysis(result: xr.Dataset, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, (section, profile) = plt.subplots(1, 2, figsize=(12, 4.5),
                                            gridspec_kw={"width_ratios": [2, 1]})
