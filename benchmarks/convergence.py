@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from dam_break import run_lava_taichi  # noqa: E402
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 
 TOLERANCES = {
     "loose": {"density_tolerance": 1e-3, "divergence_tolerance": 1e-2, "viscosity_tolerance": 5e-2},
@@ -87,9 +87,7 @@ def plot(runs: list[dict], sweep: list[dict], path: Path) -> None:
     axes[2].legend(fontsize=7)
     axes[2].grid(True, alpha=0.3)
     fig.suptitle("Dam break (SPEC section 6) at t = 2.915 s, 2 CPU cores")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 import lava_taichi as lt  # noqa: E402
 from lava_taichi import huppert, sampling  # noqa: E402
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 SCENE = ROOT / "scenes" / "dam_break.py"
@@ -148,9 +148,7 @@ def plot(rows: list[dict], path: Path) -> None:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
     fig.suptitle("Dam break at t = 2.915 s: error against run time (2 CPU cores)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

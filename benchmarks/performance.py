@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import lava_taichi as lt  # noqa: E402
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 from lava_taichi.profiling import per_particle_bytes  # noqa: E402
 
 SCENE = ROOT / "scenes" / "dam_break.py"
@@ -125,9 +125,7 @@ def plot(rows: list[dict], path: Path, exponent: float, step_exponent: float) ->
     ax.set_title("Dam break column, 2 CPU cores (dotted: linear in N)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

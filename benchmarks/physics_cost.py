@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import lava_taichi as lt  # noqa: E402
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 from lava_taichi.profiling import per_particle_bytes  # noqa: E402
 
 LAWS = ("constant", "age", "crystal")
@@ -50,9 +50,7 @@ def plot(rows: list[dict], path: Path) -> None:
     memory_axis.bar(laws, [r["bytes_per_particle"] for r in rows], color="C1")
     memory_axis.set_ylabel("bytes per particle")
     fig.suptitle(f"Rheology cost, dam break with {rows[0]['particles']} particles, 2 CPU cores")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

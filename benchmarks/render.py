@@ -21,7 +21,7 @@ import xarray as xr
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 from lava_taichi.render import frame_for, render_dataset  # noqa: E402
 
 
@@ -48,9 +48,7 @@ def plot(rows: list[dict], path: Path) -> None:
     width, height = rows[0]["size"]
     ax.set_title(f"Offscreen pyvista render ({width}x{height}), software OpenGL, 2 cores")
     ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

@@ -24,7 +24,7 @@ import xarray as xr
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 
 SCENES = ["vent_on_plane", "model1_constant_viscosity", "model2_age_viscosity",
           "model3_crystal_dome", "real_dem_dome"]
@@ -69,9 +69,7 @@ def plot(rows: list[dict], path: Path) -> None:
     for axis in (cost_axis, dt_axis):
         axis.tick_params(axis="x", labelsize=7)
     fig.suptitle("Scene previews (--preset preview), 2 CPU cores")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import lava_taichi as lt  # noqa: E402
 from conftest import pool_scene  # noqa: E402
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 
 
 def quiescent(steps: int) -> dict:
@@ -62,9 +62,7 @@ def plot(result: dict, path: Path) -> None:
     speed_axis.set_title("dam break column, d = 0.1 m")
     for axis in (energy_axis, drift_axis, speed_axis):
         axis.grid(True, which="both", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def viscosity_range(steps: int = 300) -> list[dict]:

@@ -20,7 +20,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lava_taichi.figures import pyplot  # noqa: E402
+from lava_taichi.figures import pyplot, save  # noqa: E402
 from lava_taichi.parameters import resolve  # noqa: E402
 from lava_taichi.profiling import per_particle_bytes  # noqa: E402
 from lava_taichi.scene import vent_scene  # noqa: E402
@@ -62,9 +62,7 @@ def plot(rows: list[dict], path: Path) -> None:
         axis.set_xlabel("map area (relative)")
         axis.grid(True, which="both", alpha=0.3)
     fig.suptitle(f"The same vent flow ({rows[0]['particles']} particles) on larger maps, 2 CPU cores")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def main() -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import huppert
-from .figures import pyplot
+from .figures import pyplot, save
 
 
 def measure(simulation) -> huppert.Profile:
@@ -33,9 +33,7 @@ def plot_profile(profile: huppert.Profile, path: Path, label: str = "lava_taichi
     ax.set_title(f"dam break at t = {profile.time:.3f} s: profile error "
                  f"{100 * profile.profile_error:.1f} %")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
     return path
 
 

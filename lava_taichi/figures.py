@@ -10,3 +10,10 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save(fig, path) -> None:
+    """Write ``fig`` as a PNG at the resolution of every figure here, and free it."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    pyplot().close(fig)

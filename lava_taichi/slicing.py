@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from .figures import pyplot
+from .figures import pyplot, save
 
 
 @dataclass(frozen=True)
@@ -173,6 +173,4 @@ def plot_analysis(result: xr.Dataset, path) -> None:
     profile.set_ylabel("carapace thickness (particle diameters)")
     profile.set_title("no carapace" if not result.attrs["has_carapace"] else "carapace thickness")
     profile.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
