@@ -8,7 +8,7 @@ from lava_taichi.simulation import Simulation
 
 def test_pool_at_rest_stays_at_rest():
     # mu = 1e6 Pa s (a viscous lava). At 1e3 Pa s the pressure iteration leaves particle-scale
-    # velocity noise of ~7 mm/s that viscosity damps in proportion to mu (README, "Known limits").
+    # velocity noise of ~40 mm/s that viscosity damps in proportion to mu (README, "Known limits").
     scene = pool_scene(viscosity=1e6)
     simulation = Simulation(scene)
     simulation.run(1.0)
