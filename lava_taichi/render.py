@@ -131,13 +131,14 @@ def render_dataset(ds: xr.Dataset, frame: Frame, path: str | Path) -> Path:
     plotter = pv.Plotter(off_screen=True, window_size=list(frame.window_size))
     plotter.set_background("white")
     _add_solids(plotter, pv, frame)
-    cloud = pv.PolyData(positions)
-    cloud[label] = values
-    actor = plotter.add_mesh(cloud, scalars=label, style="points_gaussian", emissive=False,
-                             render_points_as_spheres=True, cmap=cmap, clim=frame.clim,
-                             scalar_bar_args={"title": label, "color": "black",
-                                              "vertical": False, "fmt": "%.3g"})
-    actor.mapper.scale_factor = 0.5 * frame.particle_diameter
+    if len(positions):  # a vent's first snapshot may hold no lava yet: terrain and vent only
+        cloud = pv.PolyData(positions)
+        cloud[label] = values
+        actor = plotter.add_mesh(cloud, scalars=label, style="points_gaussian", emissive=False,
+                                 render_points_as_spheres=True, cmap=cmap, clim=frame.clim,
+                                 scalar_bar_args={"title": label, "color": "black",
+                                                  "vertical": False, "fmt": "%.3g"})
+        actor.mapper.scale_factor = 0.5 * frame.particle_diameter
     if frame.vent:
         _add_vent(plotter, pv, frame)
     plotter.add_text(f"t = {_format_time(float(ds['time']))}", color="black", font_size=11)

@@ -29,7 +29,13 @@ class SlicePlane:
         n = np.asarray(self.normal, dtype=float)
         if np.linalg.norm(n) == 0 or self.thickness <= 0:
             raise ValueError("a slice needs a non-zero normal and a positive thickness")
-        object.__setattr__(self, "normal", tuple(n / np.linalg.norm(n)))
+        object.__setattr__(self, "normal", tuple(float(v) for v in n / np.linalg.norm(n)))
+        object.__setattr__(self, "point", tuple(float(v) for v in self.point))
+
+    def __str__(self) -> str:
+        point = ", ".join(f"{v:g}" for v in self.point)
+        normal = ", ".join(f"{v + 0.0:.3g}" for v in self.normal)
+        return f"plane through ({point}) m with normal ({normal}), {self.thickness:g} m thick"
 
     def in_plane_axis(self) -> np.ndarray:
         """Horizontal unit vector lying in the plane (the section's abscissa)."""

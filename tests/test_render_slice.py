@@ -78,6 +78,17 @@ def test_sequence_has_one_colour_range_and_a_movie(tmp_path):
     assert reader.count_frames() == 3
 
 
+def test_a_snapshot_before_any_lava_renders_the_ground(tmp_path):
+    x = sampling.box((-0.2, -0.2, 0), (0.2, 0.2, 0.2), D)
+    make_run(tmp_path, [snapshot(np.zeros((0, 3)), 0), snapshot(x, 1)])
+    result = render_run(tmp_path, window_size=(160, 120), workers=1, progress=False, movie=False)
+    assert len(result["frames"]) == 2 and not result["failures"]
+    import imageio.v2 as imageio
+
+    ground, lava = (imageio.imread(f).astype(float) for f in sorted(result["frames"]))
+    assert ground[..., :3].std() > 10 and np.abs(ground - lava).mean() > 1.0
+
+
 def test_bad_snapshot_and_unknown_field_give_clear_errors_others_render(tmp_path):
     x = sampling.box((-0.2, -0.2, 0), (0.2, 0.2, 0.2), D)
     make_run(tmp_path, [snapshot(x, k) for k in range(3)])
