@@ -1,13 +1,15 @@
 """Dam break (SPEC section 6) at several particle sizes: cost against accuracy, and SPLisHSPlasH.
 
     python benchmarks/dam_break.py [--diameters 0.1 0.05 0.025] [--repeats 3] [--reference [CAP ...]]
+                                   [--set NAME=VALUE] [--ours-set NAME=VALUE] [--output STEM]
 
 For each particle diameter d it runs lava_taichi (and, with --reference, SPLisHSPlasH 2.19 in a
 subprocess, alternating the two codes) to t = 2.915 s and records particle count, steps, wall
 time of the stepping (first step excluded: it holds Taichi's compilation, reported apart),
 time per step, time per simulated second, mean solver iterations, and the front and profile
-errors against Huppert (1982). Wall times are medians over the repeats. Writes
-benchmarks/results/dam_break.json and dam_break.png and prints the README table.
+errors against Huppert (1982). Wall times are medians over the repeats (errors are the first
+repeat's). Writes benchmarks/results/STEM.json and STEM.png (STEM = dam_break) and prints the
+README table.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ REFERENCE = ROOT / "benchmarks" / "splishsplash_reference.py"
 PRELOAD = "/lib/x86_64-linux-gnu/libGLdispatch.so.0"
 
 
-def run_lava_taichi(d: float, overrides: dict) -> dict:
+def run_lava_taichi(d: float, overrides: dict, label: str = "lava_taichi") -> dict:
     script = lt.load_script(SCENE)
     params = lt.resolve(script.PARAMETERS, {"particle_diameter": d, **overrides})
     simulation = lt.Simulation(script.build(params))
@@ -46,7 +48,7 @@ def run_lava_taichi(d: float, overrides: dict) -> dict:
     profile = huppert.measure(simulation.positions(), simulation.time, d, params.density,
                               params.viscosity, params.gravity, params.annulus_width)
     return {
-        "code": "lava_taichi", "particle_diameter": d, "particles": simulation.particle_count,
+        "code": label, "particle_diameter": d, "particles": simulation.particle_count,
         "steps": simulation.steps, "wall_time": stepping, "first_step": records[0].wall_time,
         "time_per_step": stepping / (len(records) - 1),
         "time_per_simulated_second": stepping / (simulation.time - records[0].time),
@@ -125,8 +127,8 @@ def plot(rows: list[dict], path: Path) -> None:
     plt = pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharex=True)
-    for code in sorted({r["code"] for r in rows}, key=lambda c: c != "lava_taichi"):
-        marker = "o" if code == "lava_taichi" else "s"
+    for code in sorted({r["code"] for r in rows}, key=lambda c: not c.startswith("lava_taichi")):
+        marker = "o" if code.startswith("lava_taichi") else "s"
         mine = [r for r in rows if r["code"] == code and abs(r["front_error"]) < 1.0]
         failed = [r for r in rows if r["code"] == code and abs(r["front_error"]) >= 1.0]
         t = [r["wall_time"] for r in mine]
@@ -161,6 +163,9 @@ def main() -> None:
                              "these time-step caps (default: 0.005 s as SPEC section 10, and ours)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a lava_taichi parameter for every run")
+    parser.add_argument("--ours-set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter for lava_taichi only (on top of --set), to "
+                             "compare at equal error rather than at equal settings")
     parser.add_argument("--output", default="dam_break", help="result file stem")
     parser.add_argument("--replot", action="store_true", help="redraw the PNG and the table "
                         "from the stored JSON without running")
@@ -171,16 +176,20 @@ def main() -> None:
         print(table(rows))
         return
     overrides = lt.parameters.parse_assignments(args.set)
+    ours_only = lt.parameters.parse_assignments(args.ours_set)
+    label = ", ".join(["lava_taichi", *args.ours_set])
     ours = lt.resolve(lt.load_script(SCENE).PARAMETERS, overrides).max_time_step
     references = [] if args.reference is None else (args.reference or sorted({0.005, ours}))
     runs: dict[tuple, list] = {}
     for _ in range(args.repeats):
         for d in args.diameters:
-            runs.setdefault(("lava_taichi", d), []).append(run_lava_taichi(d, overrides))
+            runs.setdefault(("lava_taichi", d), []).append(
+                run_lava_taichi(d, {**overrides, **ours_only}, label))
             for cap in references:
                 runs.setdefault(("reference", cap, d), []).append(run_reference(d, overrides, cap))
     rows = [median_run(v) for v in runs.values()]
-    rows.sort(key=lambda r: (-r["particle_diameter"], r["code"] != "lava_taichi", r["code"]))
+    rows.sort(key=lambda r: (-r["particle_diameter"], not r["code"].startswith("lava_taichi"),
+                             r["code"]))
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{args.output}.json").write_text(json.dumps(rows, indent=2))
     plot(rows, RESULTS / f"{args.output}.png")
