@@ -190,7 +190,8 @@ class DFSPH:
                 self.iterations[None] += 1
 
     def warm_start_density(self, n: int, dt: float) -> None:
-        """Apply WARM_START_FACTOR times the previous pressure (where compressing) before the iterations."""
+        """Apply WARM_START_FACTOR times the previous pressure (where compressing), before the
+        iterations."""
         self._warm_start(n, dt)
 
     def solve_density(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
