@@ -70,3 +70,23 @@ def test_dam_break_output_format_and_mass(dam_break_run):
     cfl = params["cfl_number"]["value"] * 2 * 0.05 / diagnostics.max_speed.values[:-1]
     assert (diagnostics.dt.values[1:] <= cfl * (1 + 1e-9)).all()
     assert not list(dam_break_run.rglob(".*.tmp")), "no temporary file may remain"
+
+
+def test_the_step_does_not_depend_on_the_particle_order(monkeypatch):
+    """Sums over neighbours may change order with the memory layout, nothing else may: a run
+    that reorders the state every step ends where one reordering every 16 steps does (one
+    thread, so that reductions add in one order)."""
+    import lava_taichi as lt
+    from lava_taichi import simulation as stepping
+
+    script = lt.load_script(ROOT / "scenes" / "dam_break.py")
+    params = lt.resolve(script.PARAMETERS, {"particle_diameter": 0.1, "deterministic": True})
+    ends = []
+    for interval in (1, 16):
+        monkeypatch.setattr(stepping, "REORDER_INTERVAL", interval)
+        simulation = lt.Simulation(script.build(params))
+        for _ in range(20):
+            simulation.step()
+        ds = simulation.dataset()
+        ends.append(ds.position.values[np.argsort(ds.id.values)])
+    np.testing.assert_allclose(ends[0], ends[1], rtol=0, atol=1e-10)
