@@ -35,9 +35,8 @@ def test_dam_break_front_and_profile_match_huppert(dam_break_run):
     summary = json.loads((dam_break_run / "dam_break.json").read_text())
     assert summary["time"] == pytest.approx(2.915, abs=1e-12)
     assert abs(summary["front_error"]) < 0.05
-    assert summary["profile_error"] <= 0.10
-    # measured: front within 2 %, profile 4.9-6.4 % over repeats; a biased warm start (the full
-    # previous pressure) gave +3.8 % / 10.5 %, so hold the profile to what the method achieves
+    # the acceptance is <= 10 %; measured 4.9-6.4 % over repeats, and a biased warm start (the
+    # full previous pressure) gave 10.5 %, so the test holds the profile to what the method does
     assert summary["profile_error"] <= 0.08
     for name in ("final_state.png", "profile.png"):
         assert (dam_break_run / name).stat().st_size > 10_000
