@@ -88,11 +88,14 @@ class Emission:
     def layer_volume(self, k: int) -> float:
         return len(self.layers[k % 2]) * self.d**3
 
+    def _volume_of_layers(self, count: int) -> float:
+        """Volume of layers 0 .. count - 1 (they alternate between the two lattice layers)."""
+        pairs, odd = divmod(count, 2)
+        return pairs * (self.layer_volume(0) + self.layer_volume(1)) + odd * self.layer_volume(0)
+
     def release_time(self, k: int) -> float:
         """When layer k leaves the conduit: Q t reaches the volume of layers 0..k."""
-        pairs, odd = divmod(k + 1, 2)
-        volume = pairs * (self.layer_volume(0) + self.layer_volume(1)) + odd * self.layer_volume(0)
-        return volume / self.vent.flux
+        return self._volume_of_layers(k + 1) / self.vent.flux
 
     def due(self, t: float) -> list[tuple[np.ndarray, float]]:
         """The layers that have entered the conduit by time t and are not yet placed, as
@@ -107,12 +110,14 @@ class Emission:
         return layers
 
     def emitted_volume(self, t: float) -> float:
-        """Volume that has left the conduit by time t."""
-        volume, k = 0.0, 0
-        while self.release_time(k) <= t + 1e-12:
-            volume += self.layer_volume(k)
-            k += 1
-        return volume
+        """Volume that has left the conduit by time t (in constant time: it is read every step)."""
+        pair = self.layer_volume(0) + self.layer_volume(1)
+        released = 2 * int(self.vent.flux * max(t, 0.0) / pair)  # a guess, then the exact test
+        while self.release_time(released) <= t + 1e-12:
+            released += 1
+        while released > 0 and self.release_time(released - 1) > t + 1e-12:
+            released -= 1
+        return self._volume_of_layers(released)
 
     def expected_particles(self, duration: float) -> int:
         per_pair = len(self.layers[0]) + len(self.layers[1])
