@@ -157,6 +157,14 @@ class Boundary:
         normal = ti.Vector([-f[1], -f[2], 1.0]) / lift
         return (x[2] - f[0]) / lift, normal
 
+    @ti.func
+    def half_space(self, s, normal):
+        """Volume, its gradient and the friction tensor of a solid half-space at distance s
+        beyond the plane with the given unit normal."""
+        v, slope, g_t, g_n = self.lookup(s)
+        nn = normal.outer_product(normal)
+        return v, slope * normal, g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn
+
     @ti.kernel
     def compute(self, n: ti.i32):
         x = ti.static(self.state.x)
@@ -167,23 +175,20 @@ class Boundary:
             friction = ti.Matrix.zero(float, 3, 3)
             ground = self.ground_weight(x[i])
             for p in range(self.plane_count):
-                normal = self.plane_normal[p]
                 s = self.distance(x[i], p)
                 if s < r:
+                    v, g, f = self.half_space(s, self.plane_normal[p])
                     weight = ground if self.is_ground(p) else 1.0
-                    v, slope, g_t, g_n = self.lookup(s)
                     psi += weight * v
-                    grad += weight * slope * normal
-                    nn = normal.outer_product(normal)
-                    friction += weight * (g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn)
+                    grad += weight * g
+                    friction += weight * f
             if ti.static(self.has_terrain):
                 s, normal = self.terrain_plane(x[i])
                 if s < r:
-                    v, slope, g_t, g_n = self.lookup(s)
+                    v, g, f = self.half_space(s, normal)
                     psi += ground * v
-                    grad += ground * slope * normal
-                    nn = normal.outer_product(normal)
-                    friction += ground * (g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn)
+                    grad += ground * g
+                    friction += ground * f
             for e in range(self.pair_count):
                 a, b = self.pairs[e][0], self.pairs[e][1]
                 s1, s2 = self.distance(x[i], a), self.distance(x[i], b)
