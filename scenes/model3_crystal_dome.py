@@ -3,9 +3,10 @@
 Paper values (SPEC section 7): vent 5.5 m across in the crater, u_c = 2e-4 m/s
 (~4.75e-3 m^3/s), d = 0.25 m, the Costa et al. (2009) law (eq. 11) with crystallization
 (eq. 12, phi0 = 0.6 -> phi_eq = 0.83 over 3 days), mu* = 1e3 Pa s by default (1e2, 1e4, 1e5 with
---set viscosity=...), up to 36 h (~615 m^3 of lava). The summit crater (12 m radius, 4 m deep,
-~1000 m^3) fills and overflows; the lava flows at low mu* or builds a dome with a dark,
-crystal-rich carapace at high mu*. The preview emits 5x faster with coarser particles.
+--set viscosity=...), up to 36 h (~615 m^3 of lava, most of what the summit crater of 12 m
+radius and 4 m depth, ~1000 m^3, holds); the lava flows at low mu* or builds a dome with a dark,
+crystal-rich carapace at high mu*. The preview emits 5x faster with coarser particles and
+fills the crater in its 12 h (~1020 m^3).
 """
 
 from lava_taichi.scene import vent_scene
