@@ -41,7 +41,9 @@ def hash_of(cell):
     """Cells in blocks of 8 x 8 x 8 take 512 consecutive values in Morton order, so the cells
     around a particle, and their particles after the sort, lie close in memory; the blocks are
     spread by the hash of Teschner et al. (2003), mixed so that its low bits (the bucket) depend
-    on every bit of the block coordinates."""
+    on every bit of the block coordinates. With at least 512 buckets the 27 cells around a
+    particle fall in distinct buckets, and cells sharing a bucket lie a multiple of 8 cells apart
+    (beyond the support radius), so the distance test alone keeps a cell's particles."""
     c = cell.cast(ti.u32)  # two's complement: & 7 and >> 3 are floor-mod and floor-div by 8
     local = _spread(c[0] & 7) | (_spread(c[1] & 7) << 1) | (_spread(c[2] & 7) << 2)
     block = c >> 3
@@ -50,14 +52,6 @@ def hash_of(cell):
     h = (h ^ (h >> 16)) * ti.u32(0x85EBCA6B)  # the finalizer of MurmurHash3
     h = (h ^ (h >> 13)) * ti.u32(0xC2B2AE35)
     return ((h ^ (h >> 16)) << 9) | local
-
-
-@ti.func
-def cell_tag(cell):
-    """The low two bits of each cell coordinate: distinct for any two of the 27 cells around a
-    particle, so with the distance test it tells a cell's particles from others in its bucket."""
-    c = cell & 3
-    return c[0] | (c[1] << 2) | (c[2] << 4)
 
 
 @ti.func
@@ -80,8 +74,6 @@ class NeighbourGrid:
         self.bucket = ti.field(ti.i32, capacity)
         self.rank = ti.field(ti.i32, capacity)
         self.order = ti.field(ti.i32, capacity)
-        self.tag = ti.field(ti.i32, capacity)
-        self.slot_tag = ti.field(ti.i32, capacity)  # cell tag of each sorted slot
         self.neighbours = ti.field(ti.i32)
         self.slope = ti.field(ti.f32)
         ti.root.dense(ti.i, capacity).dense(ti.j, max_neighbours).place(self.neighbours, self.slope)
@@ -119,7 +111,6 @@ class NeighbourGrid:
         for i in range(n):
             cell = cell_of(x[i], inv_r)
             b = bucket_of(hash_of(cell), mask) if alive[i] else size
-            self.tag[i] = cell_tag(cell)
             self.bucket[i] = b
             self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
         entries = size + 1
@@ -146,21 +137,17 @@ class NeighbourGrid:
         for i in range(n):
             slot = self.bucket_start[self.bucket[i]] + self.rank[i]
             self.order[slot] = i
-            self.slot_tag[slot] = self.tag[i]
         # Atomic ranks depend on thread timing; restore the previous order inside each bucket.
         for b in range(size):
             lo = self.bucket_start[b]
             hi = self.bucket_start[b + 1]
             for k in range(lo + 1, hi):
                 value = self.order[k]
-                tag = self.slot_tag[k]
                 m = k - 1
                 while m >= lo and self.order[m] > value:
                     self.order[m + 1] = self.order[m]
-                    self.slot_tag[m + 1] = self.slot_tag[m]
                     m -= 1
                 self.order[m + 1] = value
-                self.slot_tag[m + 1] = tag
 
     @ti.kernel
     def _build(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64):
@@ -175,11 +162,10 @@ class NeighbourGrid:
             for offset in ti.static(ti.grouped(ti.ndrange((-1, 2), (-1, 2), (-1, 2)))):
                 cell = home + offset
                 b = bucket_of(hash_of(cell), mask)
-                tag = cell_tag(cell)
                 for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
                     j = self.order[k]
                     d2 = (xi - x[j]).norm_sqr()
-                    if d2 < r2 and j != i and self.slot_tag[k] == tag:
+                    if d2 < r2 and j != i:
                         if found < self.max_neighbours:
                             q = ti.sqrt(d2) * inv_r
                             slope = 3.0 * q - 2.0 if q <= 0.5 else -(1.0 - q) ** 2 / q
