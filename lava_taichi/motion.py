@@ -21,11 +21,16 @@ class Motion:
         self.kinetic_energy = ti.field(ti.f64, ())
         self.bad = ti.field(ti.i32, ())
         self.left = ti.field(ti.i32, ())
+        self.below = ti.field(ti.i32, ())  # of those that left, the ones under the floor
+        self.fastest_speed = ti.field(ti.f64, ())
+        self.fastest_index = ti.field(ti.i32, ())
+        self.top = ti.field(ti.f64, ())
 
     @ti.kernel
     def _advect_and_measure(self, n: ti.i32, dt: float, t: float):
         x_min, x_max, y_min, y_max, z_min = ti.static(self.domain)
         self.left[None] = 0
+        self.below[None] = 0
         for i in range(n):
             if ti.static(self.state.inflow):
                 if self.state.held[i]:
@@ -40,6 +45,8 @@ class Motion:
             self.state.alive[i] = 1 if inside else 0
             if not inside:
                 self.left[None] += 1
+                if p[2] < z_min:
+                    self.below[None] += 1
         self.max_speed[None] = 0.0
         self.kinetic_energy[None] = 0.0
         self.bad[None] = n
@@ -54,14 +61,33 @@ class Motion:
                 ti.atomic_min(self.bad[None], i)
         self.max_speed[None] = ti.sqrt(self.max_speed[None])
 
-    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int, int]:
+    def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int, int, int]:
         """Move the particles from time t by dt; return (max speed, kinetic energy, index of the
         first particle with a non-finite position or velocity or -1, particles that left the
-        domain: marked with alive = 0, dropped by the next sort)."""
+        domain, of those the ones that left under its floor). Particles that left are marked
+        with alive = 0 and dropped by the next sort."""
         self._advect_and_measure(n, dt, t)
         bad = int(self.bad[None])
         return (float(self.max_speed[None]), float(self.kinetic_energy[None]),
-                -1 if bad >= n else bad, int(self.left[None]))
+                -1 if bad >= n else bad, int(self.left[None]), int(self.below[None]))
+
+    @ti.kernel
+    def _fastest(self, n: ti.i32):
+        self.fastest_speed[None] = 0.0
+        self.top[None] = -math.inf
+        for i in range(n):
+            ti.atomic_max(self.fastest_speed[None], ti.cast(self.state.v[i].norm(), ti.f64))
+            ti.atomic_max(self.top[None], ti.cast(self.state.x[i][2], ti.f64))
+        self.fastest_index[None] = n
+        for i in range(n):
+            if ti.cast(self.state.v[i].norm(), ti.f64) >= self.fastest_speed[None]:
+                ti.atomic_min(self.fastest_index[None], i)
+
+    def fastest(self, n: int) -> tuple[float, int, float]:
+        """(largest speed, index of a particle that has it, highest particle z) before the
+        particles move: what a step is about to do."""
+        self._fastest(n)
+        return float(self.fastest_speed[None]), int(self.fastest_index[None]), float(self.top[None])
 
     @ti.kernel
     def add_gravity(self, n: ti.i32, dt: float):

@@ -88,8 +88,8 @@ def _records(directory: RunDirectory) -> list:
     if not path.is_file():
         return []
     ds = read_snapshot(path)
-    names = list(StepRecord.__dataclass_fields__)
-    return [StepRecord(**{name: ds[name].values[k].item() for name in names})
+    names = list(StepRecord.__dataclass_fields__)  # a field the run did not record reads 0
+    return [StepRecord(**{name: ds[name].values[k].item() if name in ds else 0 for name in names})
             for k in range(ds.sizes["step"])]
 
 

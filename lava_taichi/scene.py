@@ -63,6 +63,35 @@ class Scene:
                                  f"start inside the solid {plane}")
 
 
+    def ground_level(self) -> float:
+        """The lowest point of the solids within the lava's reach (m): the bottom of the
+        largest fall the scene allows (the map window's, or around the initial fluid)."""
+        levels = []
+        if self.terrain is not None:
+            levels.append(float(self.terrain.z.min()))
+        if self.domain is not None:
+            x_min, x_max, y_min, y_max, _ = self.domain
+        elif len(self.positions):
+            lower, upper = self.positions[:, :2].min(axis=0), self.positions[:, :2].max(axis=0)
+            margin = 2.0 * float((upper - lower).max())
+            (x_min, y_min), (x_max, y_max) = lower - margin, upper + margin
+        for plane in self.planes:
+            if abs(plane.normal[2]) > 1e-6 and (self.domain is not None or len(self.positions)):
+                corners = np.array([(x, y) for x in (x_min, x_max) for y in (y_min, y_max)])
+                levels.append(float(plane.height(corners[:, 0], corners[:, 1]).min()))
+        if len(self.positions):
+            levels.append(float(self.positions[:, 2].min()))
+        levels += [vent.z for vent in self.vents]
+        return min(levels)
+
+    def source_speed(self) -> float:
+        """The fastest speed the scene gives its lava: vents and initial velocities (m/s)."""
+        speeds = [vent.velocity for vent in self.vents]
+        if len(self.velocities):
+            speeds.append(float(np.linalg.norm(self.velocities, axis=1).max()))
+        return max(speeds, default=0.0)
+
+
 def vent_scene(name: str, params: Params, terrain: Heightfield | None = None,
                planes: list[Plane] | None = None) -> Scene:
     """A scene fed by one vent at (vent_x, vent_y) on a terrain (cropped to the window

@@ -40,7 +40,14 @@ from .viscosity import ImplicitViscosity
 
 # Steps between reorderings of the particle state by cell (memory locality; SPEC section 11).
 REORDER_INTERVAL = 16
-MAX_REJECTIONS = 3  # times a step is retried with half the dt when a solver does not converge
+MAX_REJECTIONS = 3  # times a step is retried with half the dt (a solver at its cap, a blow-up)
+DT_GROWTH = 1.2  # the time step grows by at most this factor from one step to the next
+# A step is rejected when a particle would move farther than this many support radii (ten times
+# the CFL target), or faster than SPEED_BOUND_FACTOR times a free fall over the scene's height
+# plus the fastest speed its vents or initial state give the lava: no physics in the scene
+# allows that, so it is a blow-up, not a flow.
+MAX_STEP_DISPLACEMENT = 1.0
+SPEED_BOUND_FACTOR = 2.0
 
 
 class SimulationError(RuntimeError):
@@ -60,11 +67,12 @@ class StepRecord:
     viscosity_iterations: int
     density_iterations: int
     viscosity_capped: int
-    removed: int
+    removed: int         # particles removed so far: left the domain (its window or floor)
+    removed_below: int   # of those, the ones that left under the domain's floor
     pushed_out: int      # particle centres returned to a solid's surface so far
     emitted_volume: float
-    rejected_steps: int  # retries of this step with half the dt after a pressure solve's cap
-    unconverged: int     # 1 when a pressure solve still missed its tolerance after the retries
+    rejected_steps: int  # retries of this step with half the dt (a solver's cap, a blow-up)
+    unconverged: int     # 1 when a solver still missed its tolerance after the retries
     wall_time: float
 
 
@@ -95,11 +103,14 @@ class Simulation:
                                                p.particle_diameter, p.density, p.boundary_viscosity)
         self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m, scene.domain)
         self.rheology = Rheology(self.state, p)
-        self.backup = StepBackup(self.state, self.pressure, self.viscosity)
+        self.backup = StepBackup(self.state, self.pressure)
         self._dt_cap = math.inf
+        self.ground_level = scene.ground_level()
+        self.source_speed = scene.source_speed()
         self.time = 0.0
         self.steps = 0
         self.removed = 0
+        self.removed_below = 0
         self.records: list[StepRecord] = []
         self.timer = PhaseTimer()
         if checkpoint is not None:
@@ -119,6 +130,7 @@ class Simulation:
             data[name] = (dims, values)
         ds = xr.Dataset(data)
         ds.attrs.update(time=self.time, steps=self.steps, removed=self.removed,
+                        removed_below=self.removed_below,
                         next_id=self.state.next_id, max_speed=self._max_speed,
                         dt_cap=self._dt_cap,
                         pushed_out=int(self.boundary.pushed_out[None]),
@@ -132,6 +144,7 @@ class Simulation:
         self.time = float(ds.attrs["time"])
         self.steps = int(ds.attrs["steps"])
         self.removed = int(ds.attrs["removed"])
+        self.removed_below = int(ds.attrs.get("removed_below", 0))
         self._max_speed = float(ds.attrs["max_speed"])
         self._dt_cap = float(ds.attrs["dt_cap"])
         self.boundary.pushed_out[None] = int(ds.attrs["pushed_out"])
@@ -168,7 +181,9 @@ class Simulation:
     def particle_count(self) -> int:
         return self.state.n
 
-    def time_step(self, limit: float | None = None) -> float:
+    def time_step(self, limit: float | None = None) -> tuple[float, float]:
+        """(dt of the next step, the dt it would take without ``limit``): the CFL condition,
+        max_time_step, and at most DT_GROWTH times the previous step."""
         p = self.params
         dt = min(p.max_time_step, self._dt_cap)
         if self._max_speed > 0:
@@ -178,18 +193,25 @@ class Simulation:
                 f"step {self.steps}, t = {self.time:.6g} s: the CFL condition asks for dt = "
                 f"{dt:.3g} s < min_time_step = {p.min_time_step:g} s (max speed "
                 f"{self._max_speed:.3g} m/s, particle id {self._fastest_id()}); the flow is unstable")
+        natural = dt
         if limit is not None and limit < dt:
             dt = limit
         elif limit is not None and limit < 2 * dt:
             dt = 0.5 * limit  # two even steps instead of a full one and a sliver
-        return dt
+        return dt, natural
+
+    def speed_bound(self, top: float) -> float:
+        """The largest speed the scene's physics allows with its highest particle at ``top``."""
+        height = max(top - self.ground_level, 0.0)
+        return SPEED_BOUND_FACTOR * (math.sqrt(2.0 * self.params.gravity * height)
+                                     + self.source_speed)
 
     def step(self, limit: float | None = None) -> StepRecord:
         """Advance one time step (at most ``limit`` seconds)."""
         p = self.params
         started = wallclock.perf_counter()
         n = self.state.n
-        dt = self.time_step(limit)
+        dt, natural = self.time_step(limit)
         with self.timer("neighbours"):
             alive = self.grid.sort(self.state.x, self.state.alive, n)
             if alive < n or self.steps % REORDER_INTERVAL == 0:
@@ -210,17 +232,23 @@ class Simulation:
         while True:
             self.backup.save(n)
             div_it, visc_it, dens_it, converged = self._solve(n, dt)
-            if converged or rejected == MAX_REJECTIONS:
+            speed, fastest, top = self.motion.fastest(n)
+            bound = self.speed_bound(top)
+            resolved = speed * dt <= MAX_STEP_DISPLACEMENT * self.support_radius
+            if (converged and resolved and speed <= bound) or not math.isfinite(speed):
+                break  # a non-finite state is reported, with its particle, after advection
+            if rejected == MAX_REJECTIONS:
+                if speed > bound:
+                    raise SimulationError(self._blow_up(speed, fastest, bound, dt, rejected))
                 break
-            self.backup.restore(n)  # a solver hit its cap: retry the step with half the dt
+            self.backup.restore(n)  # retry the step with half the dt
             dt *= 0.5
             rejected += 1
-        # after a rejection the step stays at the size that was accepted and grows back by
-        # 20 % per step that needed no retry
-        self._dt_cap = dt if rejected else self._dt_cap * 1.2
+        self._dt_cap = DT_GROWTH * (dt if rejected else natural)
         with self.timer("advection"):
-            max_speed, energy, bad, left = self.motion.advect(n, dt, self.time)
+            max_speed, energy, bad, left, below = self.motion.advect(n, dt, self.time)
         self.removed += left
+        self.removed_below += below
         with self.timer("rheology"):
             capped = self.rheology.advance(n, dt)
         self.time += dt
@@ -231,33 +259,46 @@ class Simulation:
                 f"step {self.steps}, t = {self.time:.6g} s: particle id "
                 f"{int(self.state.id[bad])} has a non-finite position or velocity")
         self._max_speed = max_speed
-        record = StepRecord(self.time, dt, self.state.n - left, max_speed, energy, excess_mean,
-                            excess_max, div_it, visc_it, dens_it, capped, self.removed,
-                            int(self.boundary.pushed_out[None]), self.emitted_volume, rejected,
-                            int(not converged), wallclock.perf_counter() - started)
+        record = StepRecord(
+            time=self.time, dt=dt, particles=self.state.n - left, max_speed=max_speed,
+            kinetic_energy=energy, density_error_mean=excess_mean, density_error_max=excess_max,
+            divergence_iterations=div_it, viscosity_iterations=visc_it,
+            density_iterations=dens_it, viscosity_capped=capped, removed=self.removed,
+            removed_below=self.removed_below, pushed_out=int(self.boundary.pushed_out[None]),
+            emitted_volume=self.emitted_volume, rejected_steps=rejected,
+            unconverged=int(not converged), wall_time=wallclock.perf_counter() - started)
         self.records.append(record)
         return record
 
-    def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
-        """The solves of one step; the last value tells whether the pressure solves converged.
+    def _blow_up(self, speed: float, index: int, bound: float, dt: float, retries: int) -> str:
+        """The message that stops a run whose step stays unphysical at every retry."""
+        where = self.state.x[index] if 0 <= index < self.state.n else (math.nan,) * 3
+        particle = int(self.state.id[index]) if 0 <= index < self.state.n else -1
+        return (f"step {self.steps + 1}, t = {self.time:.6g} s: particle id {particle} at "
+                f"({where[0]:.6g}, {where[1]:.6g}, {where[2]:.6g}) m would move at {speed:.3g} m/s, "
+                f"above the {bound:.3g} m/s this scene allows (twice a free fall over its height "
+                f"plus its fastest vent or initial speed), still at dt = {dt:.3g} s after "
+                f"{retries} retries with half the step: the run is unstable")
 
-        A viscosity solve at its cap is not retried: for stiff, near-rigid lava the conjugate
-        gradients may need more than the cap at any dt, and halving the step would only slow a
-        quasi-static dome; it shows as viscosity_iterations = max_viscosity_iterations.
-        """
+    def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
+        """The solves of one step; the last value tells whether every solver met its tolerance
+        within its cap."""
         p = self.params
         with self.timer("divergence solve"):
             div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
                                                     p.max_divergence_iterations)
         converged = div_it < p.max_divergence_iterations
+        if self.viscosity is not None:
+            self.viscosity.remember_start(n)
         with self.timer("density solve"):
             self.motion.add_gravity(n, dt)
             self.pressure.warm_start_density(n, dt)
         visc_it = 0
         if self.viscosity is not None:
             with self.timer("viscosity solve"):
-                visc_it = self.viscosity.solve(n, dt, p.viscosity_tolerance,
-                                               p.max_viscosity_iterations)
+                visc_it, visc_ok = self.viscosity.solve(n, dt, p.viscosity_tolerance,
+                                                        p.max_viscosity_iterations)
+                converged &= visc_ok
         with self.timer("density solve"):
             dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
                                                   p.max_density_iterations)

@@ -147,16 +147,14 @@ def _fill_int(f: ti.template(), value: ti.i32, start: ti.i32, count: ti.i32):
 
 @ti.data_oriented
 class StepBackup:
-    """Velocities and warm starts at the start of a step, to retry it with a smaller dt."""
+    """Velocities and the pressure warm start at the start of a step, to retry it with a
+    smaller dt."""
 
-    def __init__(self, state, pressure, viscosity):
+    def __init__(self, state, pressure):
         self.state = state
         self.pressure = pressure.pressure
-        self.has_viscosity = viscosity is not None
-        self.change = viscosity.previous_change if self.has_viscosity else None
         self.v = ti.Vector.field(3, float, state.capacity)
         self.p = ti.field(float, state.capacity)
-        self.c = ti.Vector.field(3, float, state.capacity) if self.has_viscosity else None
 
     @ti.kernel
     def _copy(self, n: ti.i32, forward: ti.i32):
@@ -164,13 +162,9 @@ class StepBackup:
             if forward:
                 self.v[i] = self.state.v[i]
                 self.p[i] = self.pressure[i]
-                if ti.static(self.has_viscosity):
-                    self.c[i] = self.change[i]
             else:
                 self.state.v[i] = self.v[i]
                 self.pressure[i] = self.p[i]
-                if ti.static(self.has_viscosity):
-                    self.change[i] = self.c[i]
 
     def save(self, n: int) -> None:
         self._copy(n, 1)

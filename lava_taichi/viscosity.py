@@ -1,7 +1,7 @@
 """Implicit variable viscosity (Weiler et al. 2018; SPEC section 3, eq. 8), solved matrix-free.
 
 Backward Euler for the viscous acceleration gives the linear system A v = b for the new
-velocities, b the velocities after gravity:
+velocities, b the velocities after gravity and the pressure warm start:
 
     (A v)_i = v_i - dt [ sum_j M_ij (v_i - v_j) + B_i v_i ]
     M_ij    = 10 m mu_ij / (rho_i rho_j) grad W_ij x_ij^T / (|x_ij|^2 + 0.01 r^2),
@@ -9,7 +9,7 @@ velocities, b the velocities after gravity:
     B_i     = 10 mu_ib / (rho_i r^2) [G_t (I - n n^T) + G_n n n^T]          (solid friction)
 
 M_ij is symmetric (equal masses) and negative semi-definite, so A is symmetric positive definite
-and conjugate gradients apply, preconditioned by the inverse of A's 3x3 diagonal blocks.
+and conjugate gradients apply, preconditioned by the inverse D^-1 of A's 3x3 diagonal blocks.
 
 The solid enters with viscosity ``boundary_viscosity`` mu_b. Across the fluid-solid interface
 the pair viscosity is the harmonic mean mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the interface
@@ -17,9 +17,24 @@ coefficient that keeps shear stress continuous across a viscosity jump (Cleary &
 J. Comput. Phys. 148). For mu_b >> mu_i it tends to 2 mu_i: the solid is a no-slip wall whose
 friction converges as mu_b grows instead of freezing every particle within r of the wall.
 
-CG solves for the velocity change y = v_new - b (A y = b - A b), warm-started from the previous
-step's change, and stops when |r| <= viscosity_tolerance |b| (A >= I, so the velocity error is
-below that too); it runs ``CHUNK`` iterations per kernel launch and its scalars stay on the device.
+Stiff lava. For a dome (mu dt / (rho d^2) up to 1e7) b holds g dt, ~500 m/s at dt = 50 s, while
+the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times smaller. So
+
+* the first guess is the velocity at the start of the step, not b: in a creeping flow it is
+  within a few per cent of the answer at any dt (the previous step's change, used before, was
+  off by the ratio of the time steps whenever dt changed, and sent the Colima dome preview to
+  1 km/s);
+* the solve stops on the velocity error, in m/s: the RMS of the preconditioned residual
+  D^-1 r, an estimate of the error e = A^-1 r, must fall below ``viscosity_tolerance`` times
+  the RMS speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The
+  residual |r| itself is useless there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured: |r|
+  RMS 781 m/s for an error of 3e-5 m/s). D^-1 r is the error of the modes the block-Jacobi
+  preconditioner resolves and underestimates that of the slowest modes; measured against a
+  solve converged to round-off, the true RMS error was 4-20 times the estimate in domes at
+  4e8 Pa s (``benchmarks/dome_spreading.py`` reports it per run).
+
+CG runs ``CHUNK`` iterations per kernel launch (Chronopoulos & Gear 1989: one neighbour pass and
+one reduction phase per iteration) and its scalars stay on the device.
 """
 
 
@@ -27,9 +42,13 @@ import taichi as ti
 
 CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
 REGULARIZATION = 0.01
+# the solution's speed below which velocities are not resolved: 1e-4 d per step
+SPEED_FLOOR = 1e-4
+# the error estimate: the change of the solution over this many iterations
+CHECK_EVERY = 8
 # device scalars of the CG iteration
-GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, RR, BB = range(7)
-SCALARS = 7
+GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE = range(8)
+SCALARS = 8
 
 
 @ti.data_oriented
@@ -45,14 +64,16 @@ class ImplicitViscosity:
         capacity = state.capacity
         vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731
         self.solution, self.residual, self.z, self.w, self.p, self.q = (vec() for _ in range(6))
-        self.previous_change = vec()
-        state.register("previous_change", self.previous_change)
+        self.start = vec()
+        self.moved = vec()  # the solution's change since the last check
+        self.d = particle_diameter
         self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
         self.coupling = ti.field(ti.f32)  # c_ij slope_ij of every listed pair, fixed during a solve
         ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
         self.scalars = ti.field(ti.f64, SCALARS)
         self.active = ti.field(ti.i32, ())
         self.iterations = ti.field(ti.i32, ())
+        self.converged = ti.field(ti.i32, ())
 
     @ti.func
     def interface_viscosity(self, mu_i):
@@ -89,63 +110,89 @@ class ImplicitViscosity:
         return ui - dt * acceleration
 
     @ti.kernel
-    def _setup(self, n: ti.i32, dt: float):
-        """Set up A y = c for the velocity change y = v_new - v, c = v - A v (= dt a_visc(v)).
-
-        The change is what the warm start carries over from the previous step; the tolerance is
-        relative to the velocity |v|, so it bounds the velocity error |A^-1 r| <= |r| at any mu.
-        """
-        x, v = ti.static(self.state.x, self.state.v)
+    def remember_start(self, n: ti.i32):
+        """Keep the velocity at the start of the step (before gravity): the first guess."""
         for i in range(n):
-            self.solution[i] = self.previous_change[i] * (0.0 if self.state.is_held(i) else 1.0)
+            self.start[i] = self.state.v[i]
+
+    @ti.kernel
+    def _setup(self, n: ti.i32, dt: float):
+        """Couplings, preconditioner and r = b - A x for the first guess x = the start velocity
+        (a particle with prescribed velocity keeps it: its row leaves the system)."""
+        x, b = ti.static(self.state.x, self.state.v)
+        for i in range(n):
+            self.solution[i] = b[i] if self.state.is_held(i) else self.start[i]
+            self.moved[i] = ti.Vector.zero(float, 3)
         for k in ti.static(range(SCALARS)):
             self.scalars[k] = 0.0
         for i in range(n):
             xi = x[i]
-            vi = v[i]
-            yi = self.solution[i]
+            ui = self.solution[i]
             wall = self.wall_tensor(i)
             diagonal = wall
-            viscous_v = wall @ vi
-            viscous_y = wall @ yi
+            viscous = wall @ ui
             for k in range(self.grid.count[i]):
                 j = self.grid.neighbours[i, k]
                 xij = xi - x[j]
                 c = self.pair_tensor_scale(i, j, xij) * self.grid.slope[i, k]
                 self.coupling[i, k] = ti.cast(c, ti.f32)
                 diagonal += c * xij.outer_product(xij)
-                viscous_v += (c * (vi - v[j]).dot(xij)) * xij
-                viscous_y += (c * (yi - self.solution[j]).dot(xij)) * xij
+                viscous += (c * (ui - self.solution[j]).dot(xij)) * xij
             inverse = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
             self.inverse_diagonal[i] = inverse
-            r = dt * viscous_v - (yi - dt * viscous_y)
-            if self.state.is_held(i):  # prescribed velocity: the row leaves the system
+            r = b[i] - (ui - dt * viscous)
+            if self.state.is_held(i):
                 r = ti.Vector.zero(float, 3)
             self.residual[i] = r
             self.z[i] = inverse @ r
             self.p[i] = ti.Vector.zero(float, 3)
             self.q[i] = ti.Vector.zero(float, 3)
-            self.scalars[BB] += vi.norm_sqr()
-        for i in range(n):
-            w = self.apply(i, self.z, dt) * (0.0 if self.state.is_held(i) else 1.0)
-            self.w[i] = w
-            self.scalars[GAMMA] += self.residual[i].dot(self.z[i])
-            self.scalars[DELTA] += w.dot(self.z[i])
-            self.scalars[RR] += self.residual[i].norm_sqr()
-        # a floor of (1e-12 m/s)^2 per particle, so that a fluid at rest converges at once
-        self.scalars[BB] = ti.max(self.scalars[BB], 1e-24 * n)
+        self._measure(n, dt, False)
         if self.scalars[DELTA] > 0.0:
-            self.scalars[ALPHA] = self.scalars[GAMMA] / self.scalars[DELTA]
+            self.scalars[ALPHA] = self.scalars[GAMMA_NEW] / self.scalars[DELTA]
+
+    @ti.func
+    def _measure(self, n, dt, check):
+        """w = A z and the reductions of one iteration over the rows in the system; on a
+        ``check`` iteration also the squared change of the solution over the last CHECK_EVERY
+        iterations (and that change is reset). Loops stay outermost (parallel) and test the
+        device flag inside."""
+        if self.active[None]:
+            for k in ti.static((GAMMA_NEW, DELTA, XX, COUNT, CHANGE)):
+                self.scalars[k] = 0.0
+        for i in range(n):
+            if self.active[None]:
+                w = ti.Vector.zero(float, 3)  # a held row stays out of the system: r = z = w = 0
+                if not self.state.is_held(i):
+                    w = self.apply(i, self.z, dt)
+                    self.scalars[GAMMA_NEW] += self.residual[i].dot(self.z[i])
+                    self.scalars[DELTA] += w.dot(self.z[i])
+                    self.scalars[XX] += self.solution[i].norm_sqr()
+                    self.scalars[COUNT] += 1.0
+                    if check:
+                        self.scalars[CHANGE] += self.moved[i].norm_sqr()
+                        self.moved[i] = ti.Vector.zero(float, 3)
+                self.w[i] = w
+        if self.active[None]:
+            floor = SPEED_FLOOR * self.d / dt
+            self.scalars[XX] = ti.max(self.scalars[XX], floor * floor * self.scalars[COUNT])
 
     @ti.kernel
     def _chunk(self, n: ti.i32, dt: float, tolerance2: ti.f64, max_iterations: ti.i32):
         """Preconditioned CG after Chronopoulos & Gear (1989): one neighbour pass and one
-        reduction phase per iteration. u = M r (z here), w = A u, p the direction, q = A p."""
+        reduction phase per iteration. z = D^-1 r, w = A z, p the direction, q = A p."""
         for _ in ti.static(range(CHUNK)):
             if self.active[None]:
-                if self.scalars[RR] <= tolerance2 * self.scalars[BB] or \
-                        self.iterations[None] >= max_iterations or self.scalars[DELTA] <= 0.0:
+                it = self.iterations[None]
+                estimated = it > 0 and it % CHECK_EVERY == 0 and \
+                    self.scalars[CHANGE] <= tolerance2 * self.scalars[XX]
+                exact = self.scalars[DELTA] <= 0.0  # r = 0: nothing left to solve
+                if estimated or exact or it >= max_iterations:
                     self.active[None] = 0
+                    self.converged[None] = 1 if estimated or exact else 0
+                else:
+                    self.scalars[GAMMA] = self.scalars[GAMMA_NEW]
+                    self.iterations[None] = it + 1
             for i in range(n):
                 if self.active[None]:
                     alpha, beta = self.scalars[ALPHA], self.scalars[BETA]
@@ -154,46 +201,56 @@ class ImplicitViscosity:
                     self.p[i] = p
                     self.q[i] = q
                     self.solution[i] += alpha * p
+                    self.moved[i] += alpha * p
                     r = self.residual[i] - alpha * q
                     self.residual[i] = r
                     self.z[i] = self.inverse_diagonal[i] @ r
+            self._measure(n, dt, self.iterations[None] % CHECK_EVERY == 0)
             if self.active[None]:
-                self.scalars[GAMMA_NEW] = 0.0
-                self.scalars[DELTA] = 0.0
-                self.scalars[RR] = 0.0
-            for i in range(n):
-                if self.active[None]:
-                    w = self.apply(i, self.z, dt) * (0.0 if self.state.is_held(i) else 1.0)
-                    self.w[i] = w
-                    self.scalars[GAMMA_NEW] += self.residual[i].dot(self.z[i])
-                    self.scalars[DELTA] += w.dot(self.z[i])
-                    self.scalars[RR] += self.residual[i].norm_sqr()
-            if self.active[None]:
-                self.iterations[None] += 1
-                gamma_new = self.scalars[GAMMA_NEW]
-                beta = gamma_new / self.scalars[GAMMA]
+                gamma, gamma_new = self.scalars[GAMMA], self.scalars[GAMMA_NEW]
+                beta = gamma_new / gamma
                 denominator = self.scalars[DELTA] - beta * gamma_new / self.scalars[ALPHA]
                 self.scalars[BETA] = beta
                 self.scalars[ALPHA] = gamma_new / denominator if denominator > 0.0 else 0.0
-                self.scalars[GAMMA] = gamma_new
 
     @ti.kernel
     def _finish(self, n: ti.i32):
         for i in range(n):
-            self.state.v[i] += self.solution[i]
-            self.previous_change[i] = self.solution[i]
+            self.state.v[i] = self.solution[i]
 
-    def solve(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
-        """Replace the velocities v by the solution of A v_new = v; return the CG iterations."""
-        self._setup(n, dt)
+    def solve(self, n: int, dt: float, tolerance: float, max_iterations: int) -> tuple[int, bool]:
+        """Replace the velocities v by the solution of A v_new = v; return the CG iterations
+        and whether the error estimate met the tolerance within ``max_iterations``."""
         self.active[None] = 1
         self.iterations[None] = 0
+        self.converged[None] = 0
+        self._setup(n, dt)
         for _ in range(max_iterations // CHUNK + 2):
             self._chunk(n, dt, tolerance * tolerance, max_iterations)
             if not self.active[None]:
                 break
         self._finish(n)
-        return int(self.iterations[None])
+        return int(self.iterations[None]), bool(self.converged[None])
 
-    def relative_residual(self) -> float:
-        return (float(self.scalars[RR]) / float(self.scalars[BB])) ** 0.5
+    @ti.kernel
+    def _operator(self, n: ti.i32, dt: float, u: ti.types.ndarray(), out: ti.types.ndarray()):
+        for i in range(n):
+            for a in ti.static(range(3)):
+                self.z[i][a] = u[i, a]
+        for i in range(n):
+            result = self.apply(i, self.z, dt)
+            for a in ti.static(range(3)):
+                out[i, a] = result[a]
+
+    def operator(self, n: int, dt: float, u):
+        """(A u) for velocities u (n, 3) with the couplings of the last solve (checks, tests)."""
+        import numpy as np
+
+        out = np.zeros((n, 3))
+        self._operator(n, dt, np.ascontiguousarray(u, dtype=np.float64), out)
+        return out
+
+    def error_estimate(self) -> float:
+        """RMS change of the velocities over the last CHECK_EVERY iterations of the last solve
+        (m/s): the error estimate the solve stopped on."""
+        return (float(self.scalars[CHANGE]) / max(float(self.scalars[COUNT]), 1.0)) ** 0.5
