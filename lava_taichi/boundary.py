@@ -11,6 +11,18 @@ the wedge and octant tables makes the sum the integral over the union. For parti
 * ``friction[i]`` the tensor sum_solids G_t (I - n n^T) + G_n n n^T (dimensionless, <= 0),
   which the implicit viscosity turns into no-slip friction.
 
+Contact. The pressure solve keeps lava out of a solid only where the lava is compressed: a
+particle with few neighbours (the toe of a thin current, the rim of a vent) has too little
+density to feel the solid's volume, sinks, and its centre ends inside. So before particles
+move, the velocity towards each solid is limited so that no centre comes closer than
+``contact_distance`` (half a lattice layer, where the lowest layer of a lattice rests on a
+floor) or, already closer, moves no further in: the kinematic no-penetration condition
+imposed on the predicted position, as the direct forcing of Ihmsen et al. (2010, "Boundary
+handling and adaptive time-stepping for PCISPH"). A centre that still ends inside (a terrain's
+curvature between tangent planes, the uphill rim of a vent on a slope) is put back on the
+surface and, if deeper than 1e-3 of the contact distance (round-off of a particle resting on
+the surface), counted in ``pushed_out``.
+
 No boundary particles exist, so memory and time grow with the lava, not with the solid.
 """
 
@@ -21,14 +33,19 @@ import taichi as ti
 from .halfspace import CORNER_SIZE, TABLE_SIZE, WEDGE_SIZE, corner_tables, tables, wedge_tables
 from .solids import Plane, plane_groups
 
+PENETRATION_TOLERANCE = 1e-3  # of the contact distance: deeper is a leak, counted in pushed_out
+
 
 @ti.data_oriented
 class Boundary:
     """Per-particle solid terms for a set of planes, recomputed each step."""
 
-    def __init__(self, planes: list[Plane], state, support_radius: float, terrain=None,
-                 vents=()):
+    def __init__(self, planes: list[Plane], state, support_radius: float,
+                 contact_distance: float, terrain=None, vents=()):
         self.state = state
+        self.contact_distance = contact_distance
+        # a centre shallower than this inside a solid is the round-off of one resting on it
+        self.penetration_tolerance = PENETRATION_TOLERANCE * contact_distance
         # the ground (terrain, else the first plane) has a hole above each vent: its conduit
         self.vents = tuple((float(v.x), float(v.y), float(v.radius)) for v in vents)
         capacity = state.capacity
@@ -214,6 +231,32 @@ class Boundary:
             self.friction[i] = friction
 
     @ti.func
+    def limit_approach(self, i, dt):
+        """Limit the velocity towards each solid so that the centre ends the step at least
+        ``contact_distance`` from it (or, closer already, no closer); for terrain the distance
+        is measured at the predicted position, so the surface's curvature is followed."""
+        x, v = ti.static(self.state.x, self.state.v)
+        open_ground = self.in_conduit(x[i])
+        for p in range(self.plane_count):
+            if not (open_ground and self.is_ground(p)):
+                normal = self.plane_normal[p]
+                now = (x[i] - self.plane_point[p]).dot(normal)
+                self.limit_normal_velocity(i, now, now + dt * v[i].dot(normal), normal, dt)
+        if ti.static(self.has_terrain):
+            if not open_ground:
+                now, _ = self.terrain_plane(x[i])
+                predicted, normal = self.terrain_plane(x[i] + dt * v[i])
+                self.limit_normal_velocity(i, now, predicted, normal, dt)
+
+    @ti.func
+    def limit_normal_velocity(self, i, now, predicted, normal, dt):
+        """Change the velocity along ``normal`` so that the predicted distance is at least the
+        contact distance, or the present one where that is smaller (but never inside)."""
+        target = ti.min(self.contact_distance, ti.max(now, 0.0))
+        if predicted < target:
+            self.state.v[i] += ((target - predicted) / dt) * normal
+
+    @ti.func
     def push_out(self, i):
         """Return a particle centre that ended inside a solid to its surface (counted)."""
         x = ti.static(self.state.x)
@@ -235,4 +278,5 @@ class Boundary:
             vn = v[i].dot(normal)
             if vn < 0.0:
                 v[i] -= vn * normal
-            self.pushed_out[None] += 1
+            if s < -self.penetration_tolerance:
+                self.pushed_out[None] += 1

@@ -1,10 +1,18 @@
-"""Axisymmetric viscous gravity current of Huppert (1982) and the dam-break error measures.
+"""Axisymmetric viscous gravity currents of Huppert (1982) and the dam-break error measures.
 
-A fixed volume Q spreading on a horizontal no-slip floor (SPEC section 6):
+Huppert, H. E. (1982), The propagation of two-dimensional and axisymmetric viscous gravity
+currents over a rigid horizontal surface, J. Fluid Mech. 121, 43-58. A volume q t^alpha on a
+horizontal no-slip floor spreads as R_N = xi_N (rho g q^3 / (3 mu))^(1/8) t^((3 alpha + 1)/8).
+
+A fixed volume Q (alpha = 0, the dam break of SPEC section 6):
 
     R_N(t)   = xi_N (rho g Q^3 t / (3 mu))^(1/8),       xi_N = (1024 / (81 pi^3))^(1/8)
     H(R, t)  = xi_N^(2/3) (3 Q mu / (rho g t))^(1/4) Psi(xi / xi_N),
                xi = R (rho g Q^3 t / (3 mu))^(-1/8),     Psi(z) = (3/16 (1 - z^2))^(1/3)
+
+A constant flux q (alpha = 1, a dome fed by a vent): R_N(t) = 0.715 (rho g q^3 / (3 mu))^(1/8)
+t^(1/2), with xi_N = 0.715 from the similarity equation (Huppert's table 1; integrating it from
+the front inwards gives 0.7150).
 
 Errors as in SPEC section 10: front = largest radial distance of a particle; profile error = RMS
 over annuli of width ``annulus_width`` inside R_N of (column height - H) / H(0), with column
@@ -19,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 XI_N = (1024.0 / (81.0 * math.pi**3)) ** 0.125
+XI_CONSTANT_FLUX = 0.715
 
 
 def _similarity_scale(t: float, volume: float, density: float, viscosity: float, g: float) -> float:
@@ -28,6 +37,12 @@ def _similarity_scale(t: float, volume: float, density: float, viscosity: float,
 def front_radius(t: float, volume: float, density: float, viscosity: float, g: float = 9.81) -> float:
     """R_N(t) in m."""
     return XI_N * _similarity_scale(t, volume, density, viscosity, g)
+
+
+def front_radius_constant_flux(t: float, flux: float, density: float, viscosity: float,
+                               g: float = 9.81) -> float:
+    """R_N(t) in m of the current fed at a constant flux (m^3/s) from t = 0."""
+    return XI_CONSTANT_FLUX * (density * g * flux**3 / (3.0 * viscosity)) ** 0.125 * t**0.5
 
 
 def height(radius, t: float, volume: float, density: float, viscosity: float, g: float = 9.81):

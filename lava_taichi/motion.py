@@ -1,5 +1,5 @@
 """Explicit parts of the step: gravity, the inflow of vents, advection (eq. 9), keeping
-particles out of solids, marking those that left the domain, and the per-step reductions (max
+particles out of solids (boundary.py: the approach limit, then push-out), marking those that left the domain, and the per-step reductions (max
 speed, kinetic energy, the first non-finite particle)."""
 
 import math
@@ -32,6 +32,8 @@ class Motion:
         self.left[None] = 0
         self.below[None] = 0
         for i in range(n):
+            if not self.state.is_held(i):
+                self.boundary.limit_approach(i, dt)
             if ti.static(self.state.inflow):
                 if self.state.held[i]:
                     self.state.v[i] = self.state.hold_velocity[i]

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from . import backend
+from . import backend, sampling
 from .boundary import Boundary
 from .dfsph import DFSPH
 from .emitter import Emission
@@ -94,8 +94,9 @@ class Simulation:
             e.expected_particles(max(p.end_time - start_time, 0.0)) for e in self.emissions)
         self.state = ParticleState(capacity, inflow=bool(scene.vents))
         self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
-        self.boundary = Boundary(scene.planes, self.state, self.support_radius, scene.terrain,
-                                 scene.vents)
+        contact = 0.5 * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
+        self.boundary = Boundary(scene.planes, self.state, self.support_radius, contact,
+                                 scene.terrain, scene.vents)
         self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
         self.viscosity = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
@@ -235,7 +236,8 @@ class Simulation:
             speed, fastest, top = self.motion.fastest(n)
             bound = self.speed_bound(top)
             resolved = speed * dt <= MAX_STEP_DISPLACEMENT * self.support_radius
-            if (converged and resolved and speed <= bound) or not math.isfinite(speed):
+            cured = converged and resolved and speed <= bound
+            if cured or not math.isfinite(speed):
                 break  # a non-finite state is reported, with its particle, after advection
             if rejected == MAX_REJECTIONS:
                 if speed > bound:
@@ -244,7 +246,9 @@ class Simulation:
             self.backup.restore(n)  # retry the step with half the dt
             dt *= 0.5
             rejected += 1
-        self._dt_cap = DT_GROWTH * (dt if rejected else natural)
+        # after retries that helped, the step grows back from the dt that worked; retries that
+        # did not help (a solver at its cap at any dt) leave the step where it was
+        self._dt_cap = DT_GROWTH * (dt if rejected and cured else natural)
         with self.timer("advection"):
             max_speed, energy, bad, left, below = self.motion.advect(n, dt, self.time)
         self.removed += left

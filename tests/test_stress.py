@@ -94,8 +94,9 @@ def test_particles_on_cell_faces_and_on_the_floor_surface_stay_finite():
 
 
 def test_a_solver_at_its_cap_makes_the_step_retry_smaller_and_is_reported():
-    simulation = Simulation(block_scene(max_density_iterations=1, density_tolerance=1e-6))
+    # four iterations cannot meet the viscosity solve's test (the change over eight)
+    simulation = Simulation(block_scene(max_viscosity_iterations=4))
     records = [simulation.step() for _ in range(10)]
-    assert any(r.rejected_steps > 0 for r in records)
-    assert any(r.unconverged for r in records)
-    assert records[0].dt < 0.02  # the rejected first step was retried with half its dt
+    assert all(r.rejected_steps == 3 and r.unconverged for r in records)
+    assert records[0].dt == pytest.approx(0.02 / 8)  # retried three times with half the dt
+    assert max(r.max_speed for r in records) < 1.0  # bounded: an unconverged step is kept
