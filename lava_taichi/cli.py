@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import parameters
+from . import health, parameters
 from .parameters import ParameterError
 from .scene import load_script
 
@@ -18,6 +18,7 @@ def _run(args) -> int:
         simulation = resume(args.resume, progress=not args.quiet)
         print(f"resumed: {simulation.steps} steps to t = {simulation.time:g} s; output in "
               f"{args.resume}")
+        print("\n".join(health.describe(simulation.health)))
         return 0
     if not args.scene:
         raise ValueError("give a scene script, or --resume DIR")
@@ -38,6 +39,7 @@ def _run(args) -> int:
     if hasattr(script, "report"):
         script.report(simulation, out)
     print(f"{simulation.steps} steps to t = {simulation.time:g} s; output in {out}")
+    print("\n".join(health.describe(simulation.health)))
     return 0
 
 

@@ -36,6 +36,10 @@ def _replace_atomically(path: Path, write) -> None:
     os.replace(temporary, path)
 
 
+def write_text(path: Path, text: str) -> None:
+    _replace_atomically(Path(path), lambda tmp: tmp.write_text(text))
+
+
 def write_dataset(ds: xr.Dataset, path: Path) -> None:
     _replace_atomically(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"))
 
@@ -52,8 +56,8 @@ class RunDirectory:
                 "continue it with --resume")
         self.snapshots.mkdir(parents=True, exist_ok=True)
         if params is not None and not resume:
-            text = json.dumps(params.as_json(), indent=2, sort_keys=True)
-            _replace_atomically(self.path / "params.json", lambda tmp: tmp.write_text(text))
+            write_text(self.path / "params.json",
+                       json.dumps(params.as_json(), indent=2, sort_keys=True))
 
     def snapshot_paths(self) -> list[Path]:
         return sorted(self.snapshots.glob("[0-9]" * SNAPSHOT_DIGITS + ".nc")) \

@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from . import parameters
-from .output import RunDirectory, RunDirectoryError, read_snapshot, write_dataset
+from . import health, parameters
+from .output import RunDirectory, RunDirectoryError, read_snapshot, write_dataset, write_text
 from .scene import Scene, load_script
-from .simulation import Simulation
+from .simulation import Simulation, SimulationError
 from .solids import describe
 from .terrain import terrain_dataset
 
@@ -56,7 +56,7 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
     (directory.path / "solids.json").write_text(json.dumps(info))
     if scene.terrain is not None:
         write_dataset(terrain_dataset(scene.terrain), directory.path / "terrain.nc")
-    (directory.path / "run.json").write_text(json.dumps(
+    write_text(directory.path / "run.json", json.dumps(
         {"scene": str(Path(script).resolve()) if script else None, "overrides": overrides or {}}))
     simulation = Simulation(scene)
     return _advance(simulation, directory, first_snapshot=0, progress=progress)
@@ -75,10 +75,11 @@ def resume(out: str | Path, progress: bool = True) -> Simulation:
     params = parameters.resolve(script.PARAMETERS, run_info["overrides"])
     checkpoint = read_snapshot(checkpoint_path)
     simulation = Simulation(script.build(params), checkpoint=checkpoint)
-    done = [p for p in directory.snapshot_paths()
-            if float(read_snapshot(p)["time"]) <= simulation.time + 1e-12]
+    done = [ds for ds in map(read_snapshot, directory.snapshot_paths())
+            if float(ds["time"]) <= simulation.time + 1e-12]
     simulation.records = [rec for rec in _records(directory) if rec.time <= simulation.time + 1e-12]
-    return _advance(simulation, directory, first_snapshot=len(done), progress=progress)
+    return _advance(simulation, directory, first_snapshot=len(done), progress=progress,
+                    snapshot_speeds=[fastest_speed(ds) for ds in done])
 
 
 def _records(directory: RunDirectory) -> list:
@@ -93,8 +94,14 @@ def _records(directory: RunDirectory) -> list:
             for k in range(ds.sizes["step"])]
 
 
+def fastest_speed(ds) -> float:
+    """The largest particle speed in a snapshot (m/s)."""
+    speeds = np.linalg.norm(ds.velocity.values, axis=1)
+    return float(speeds.max()) if len(speeds) else 0.0
+
+
 def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: int,
-             progress: bool) -> Simulation:
+             progress: bool, snapshot_speeds: list[float] | None = None) -> Simulation:
     p = simulation.params
     times = snapshot_times(p.end_time, p.snapshot_interval)
     stop = {"signal": None}
@@ -122,21 +129,38 @@ def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: in
             _save(simulation, directory)
             last_checkpoint = time.monotonic()
 
+    snapshot_speeds = list(snapshot_speeds or [])
     try:
         for index in range(first_snapshot, len(times)):
             simulation.run(times[index], on_step)
-            directory.write_snapshot(simulation.dataset(), index)
+            snapshot = simulation.dataset()
+            directory.write_snapshot(snapshot, index)
+            snapshot_speeds.append(fastest_speed(snapshot))
             directory.write_diagnostics(simulation.records)
         _save(simulation, directory)
+    except SimulationError as error:
+        kept = "and the last checkpoint " if (directory.path / "checkpoint.nc").is_file() else ""
+        raise SimulationError(f"{error}. The snapshots {kept}in {directory.path} are kept "
+                              "(diagnostics.nc holds every step)") from error
     finally:
         bar.close()
         for number, handler in previous.items():
             signal.signal(number, handler)
         if simulation.records:
             directory.write_diagnostics(simulation.records)
+        simulation.health = health.summarize(simulation.records, p, snapshot_speeds)
+        _record_health(directory, simulation.health)
     if p.render_every:
         render_every(directory, p.render_every, progress)
     return simulation
+
+
+def _record_health(directory: RunDirectory, summary: dict) -> None:
+    """Add the run's health (health.py) to its run.json."""
+    path = directory.path / "run.json"
+    info = json.loads(path.read_text()) if path.is_file() else {}
+    info["health"] = {**summary, "warnings": health.warnings(summary)}
+    write_text(path, json.dumps(info, indent=2))
 
 
 def _save(simulation: Simulation, directory: RunDirectory) -> None:

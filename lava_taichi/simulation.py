@@ -195,7 +195,7 @@ class Simulation:
                 f"{dt:.3g} s < min_time_step = {p.min_time_step:g} s (max speed "
                 f"{self._max_speed:.3g} m/s, particle id {self._fastest_id()}); the flow is unstable")
         natural = dt
-        if limit is not None and limit < dt:
+        if limit is not None and limit <= dt * (1 + 1e-12):
             dt = limit
         elif limit is not None and limit < 2 * dt:
             dt = 0.5 * limit  # two even steps instead of a full one and a sliver

@@ -38,6 +38,7 @@ one reduction phase per iteration) and its scalars stay on the device.
 """
 
 
+import numpy as np
 import taichi as ti
 
 CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
@@ -243,9 +244,9 @@ class ImplicitViscosity:
                 out[i, a] = result[a]
 
     def operator(self, n: int, dt: float, u):
-        """(A u) for velocities u (n, 3) with the couplings of the last solve (checks, tests)."""
-        import numpy as np
-
+        """(A u) for velocities u (n, 3) in the present configuration (checks, tests)."""
+        self.active[None] = 1
+        self._setup(n, dt)  # the couplings of this configuration
         out = np.zeros((n, 3))
         self._operator(n, dt, np.ascontiguousarray(u, dtype=np.float64), out)
         return out

@@ -1,0 +1,91 @@
+"""A run's health: what its diagnostics say over the whole run, in numbers and in plain words.
+
+A run that ends is not a run that is right: a blow-up between two snapshots, lava leaking
+through a solid or solvers stuck at their caps leave the last snapshot looking fine. The
+summary reads every step's record (``StepRecord``) and the fastest speed in each snapshot, and
+``warnings`` says in words what is out of line.
+"""
+
+from __future__ import annotations
+
+# what counts as out of line
+TRANSIENT_RATIO = 10.0        # fastest speed over the run / fastest at any snapshot
+PUSHED_OUT_RATE = 1e-3        # centres put back out of a solid, per particle-step
+UNCONVERGED_SHARE = 0.01      # steps whose solvers missed their tolerance after the retries
+RETRIED_SHARE = 0.05          # steps that had to be retried with a smaller dt
+
+SOLVERS = {"divergence": "max_divergence_iterations", "viscosity": "max_viscosity_iterations",
+           "density": "max_density_iterations"}
+
+
+def summarize(records, params, snapshot_speeds) -> dict:
+    """The health figures of a run from its step records and its snapshots' fastest speeds."""
+    if not records:
+        return {"steps": 0}
+    fastest = max(records, key=lambda r: r.max_speed)
+    particle_steps = sum(r.particles for r in records)
+    last = records[-1]
+    return {
+        "steps": len(records),
+        "fastest_speed": fastest.max_speed,
+        "fastest_speed_time": fastest.time,
+        "fastest_snapshot_speed": max(snapshot_speeds, default=0.0),
+        "removed": last.removed,
+        "removed_below_floor": last.removed_below,
+        "pushed_out": last.pushed_out,
+        "pushed_out_per_particle_step": last.pushed_out / max(particle_steps, 1),
+        "steps_at_cap": {name: sum(getattr(r, f"{name}_iterations") >= params[cap]
+                                   for r in records) for name, cap in SOLVERS.items()},
+        "retried_steps": sum(r.rejected_steps > 0 for r in records),
+        "unconverged_steps": sum(r.unconverged for r in records),
+    }
+
+
+def warnings(summary: dict) -> list[str]:
+    """What is out of line, in words (empty for a healthy run)."""
+    if not summary.get("steps"):
+        return []
+    steps, found = summary["steps"], []
+    snapshot = summary["fastest_snapshot_speed"]
+    if summary["fastest_speed"] > TRANSIENT_RATIO * max(snapshot, 1e-300):
+        found.append(f"between snapshots the lava moved at up to {summary['fastest_speed']:.3g} "
+                     f"m/s (t = {summary['fastest_speed_time']:.6g} s), "
+                     f"{summary['fastest_speed'] / max(snapshot, 1e-300):.0f} times the fastest "
+                     f"speed in any snapshot ({snapshot:.3g} m/s): a transient the snapshots "
+                     "do not show")
+    if summary["removed_below_floor"]:
+        found.append(f"{summary['removed_below_floor']} particles left under the floor of the "
+                     "domain: lava leaked through a solid")
+    if summary["pushed_out_per_particle_step"] > PUSHED_OUT_RATE:
+        found.append(f"particle centres were put back out of a solid "
+                     f"{summary['pushed_out_per_particle_step']:.2g} times per particle-step: "
+                     "the terrain is coarse or steep for this particle size")
+    if summary["unconverged_steps"] > UNCONVERGED_SHARE * steps:
+        found.append(f"{summary['unconverged_steps']} of {steps} steps kept a solver above its "
+                     "tolerance after three retries: raise its iteration cap or lower "
+                     "max_time_step")
+    if summary["retried_steps"] > RETRIED_SHARE * steps:
+        found.append(f"{summary['retried_steps']} of {steps} steps had to be retried with a "
+                     "smaller dt: lower max_time_step to save the retries")
+    return found
+
+
+def describe(summary: dict) -> list[str]:
+    """The summary as the lines the command line prints at the end of a run."""
+    if not summary.get("steps"):
+        return ["no step was taken"]
+    caps = ", ".join(f"{name} {count}" for name, count in summary["steps_at_cap"].items())
+    removed = summary["removed"]
+    lines = [
+        f"fastest speed {summary['fastest_speed']:.3g} m/s (t = "
+        f"{summary['fastest_speed_time']:.6g} s); fastest in a snapshot "
+        f"{summary['fastest_snapshot_speed']:.3g} m/s",
+        f"particles removed: {removed} ({removed - summary['removed_below_floor']} left the "
+        f"map window, {summary['removed_below_floor']} under its floor); centres put back out "
+        f"of a solid: {summary['pushed_out']} ({summary['pushed_out_per_particle_step']:.2g} "
+        "per particle-step)",
+        f"steps at a solver's iteration cap: {caps}; retried steps: "
+        f"{summary['retried_steps']}; unconverged: {summary['unconverged_steps']} of "
+        f"{summary['steps']}",
+    ]
+    return lines + [f"warning: {text}" for text in warnings(summary)]

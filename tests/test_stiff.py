@@ -1,0 +1,108 @@
+"""Stiff lava at the time steps a dome allows: the viscosity solve's accuracy in m/s, a dome at
+1e10 Pa s with dt = 50 s, and the guard that rejects unphysical steps."""
+
+import json
+
+import numpy as np
+import pytest
+
+from lava_taichi import sampling
+from lava_taichi.parameters import resolve
+from lava_taichi.runner import run
+from lava_taichi.scene import Scene, vent_scene
+from lava_taichi.simulation import Simulation, SimulationError
+from lava_taichi.solids import floor, tilted_plane
+
+VENT = {name: None for name in ("vent_x", "vent_y", "vent_radius", "vent_velocity",
+                                "slope_angle", "domain_half_width")}
+
+
+def stiff_block(viscosity=1e8, d=0.5, **overrides):
+    params = resolve({}, {"particle_diameter": d, "viscosity": viscosity, "max_time_step": 50.0,
+                          **overrides})
+    x = sampling.box((-2.0, -2.0, 0.0), (2.0, 2.0, 2.0), d)
+    return Scene("stiff block", params, x, planes=[floor()])
+
+
+def test_the_viscosity_solve_returns_velocities_to_the_stated_accuracy_in_m_per_s():
+    """A manufactured answer: b = A v_true for a smooth v_true on a stiff block on a no-slip
+    floor (mu dt / (rho d^2) = 8e6); the solve, started from rest, must return v_true within
+    the tolerance times its RMS speed (the estimate it stops on, the change over the last
+    eight iterations, measured 0.1-1.7 times the true error: README)."""
+    simulation = Simulation(stiff_block())
+    simulation.step()  # neighbour lists, densities and couplings for this configuration
+    viscosity, state, n, dt = simulation.viscosity, simulation.state, simulation.state.n, 50.0
+    x = state.to_numpy(state.x)
+    v_true = 1e-3 * np.stack([np.sin(x[:, 1]) + x[:, 2], np.cos(x[:, 0]) * x[:, 2],
+                              0.1 * x[:, 0] * x[:, 1]], axis=1)
+    b = viscosity.operator(n, dt, v_true)
+    assert np.sqrt((b**2).sum(1).mean()) > 1e4 * np.sqrt((v_true**2).sum(1).mean())  # stiff
+
+    def solve(tolerance):
+        padded = lambda a: np.pad(a, ((0, state.capacity - n), (0, 0)))  # noqa: E731
+        state.v.from_numpy(padded(np.zeros_like(b)))
+        viscosity.remember_start(n)  # first guess: rest
+        state.v.from_numpy(padded(b))
+        iterations, converged = viscosity.solve(n, dt, tolerance, 1000)
+        error = state.to_numpy(state.v) - v_true
+        return iterations, converged, np.sqrt((error**2).sum(1).mean() / (v_true**2).sum(1).mean())
+
+    for tolerance in (1e-2, 1e-4):
+        iterations, converged, error = solve(tolerance)
+        assert converged and iterations > 8
+        assert error <= 2 * tolerance
+
+
+def test_a_dome_at_1e10_pa_s_with_50_s_steps_keeps_still_and_out_of_the_floor():
+    params = resolve(VENT, {"particle_diameter": 0.5, "viscosity": 1e10, "vent_radius": 1.5,
+                            "vent_velocity": 1e-3, "slope_angle": 0.0, "domain_half_width": 20.0,
+                            "max_time_step": 50.0})
+    simulation = Simulation(vent_scene("stiff dome", params, planes=[tilted_plane(0.0)]))
+    simulation.run(2000.0)
+    records = simulation.records
+    assert len(records) == 40 and all(r.dt == 50.0 for r in records)
+    assert max(r.max_speed for r in records) < 0.01
+    assert not any(r.unconverged or r.rejected_steps for r in records)
+    assert records[-1].pushed_out == 0 and simulation.removed == 0
+    lava = simulation.dataset().position.values
+    assert len(lava) > 50 and lava[:, 2].min() > 0.0
+
+
+def _inject(monkeypatch, steps, attempts):
+    """Make the solve of the given steps throw particle 0 at 1 km/s, on the first ``attempts``
+    tries of each."""
+    original = Simulation._solve
+    tries = {}
+
+    def solve(self, n, dt):
+        result = original(self, n, dt)
+        step = self.steps + 1
+        tries[step] = tries.get(step, 0) + 1
+        if step in steps and tries[step] <= attempts:
+            self.state.v[0] = [0.0, 0.0, 1e3]
+        return result
+
+    monkeypatch.setattr(Simulation, "_solve", solve)
+
+
+def test_an_unphysical_step_is_rejected_and_retried(monkeypatch):
+    _inject(monkeypatch, steps={5}, attempts=1)
+    simulation = Simulation(stiff_block(viscosity=1e6, max_time_step=1.0))
+    records = [simulation.step() for _ in range(8)]
+    assert [r.rejected_steps for r in records] == [0, 0, 0, 0, 1, 0, 0, 0]
+    assert records[4].dt == pytest.approx(0.5 * records[3].dt)
+    assert max(r.max_speed for r in records) < 0.1
+
+
+def test_a_blow_up_that_retries_do_not_cure_stops_the_run_and_keeps_the_files(monkeypatch,
+                                                                             tmp_path):
+    _inject(monkeypatch, steps=range(6, 100), attempts=10)
+    scene = stiff_block(viscosity=1e6, max_time_step=1.0, end_time=10.0, snapshot_interval=2.0)
+    with pytest.raises(SimulationError, match=r"step 6, t = 5 s: particle id \d+ at \(.*\) m "
+                       r"would move at 1e\+03 m/s.*unstable.*snapshots .*kept"):
+        run(scene, tmp_path, progress=False)
+    assert sorted(p.name for p in (tmp_path / "snapshots").glob("*.nc")) == ["000000.nc",
+                                                                             "000001.nc",
+                                                                             "000002.nc"]
+    health = json.loads((tmp_path / "run.json").read_text())["health"]
+    assert health["steps"] == 5 and health["fastest_speed"] < 0.1
