@@ -1,9 +1,10 @@
 """A crystallizing lava dome on a real DEM: ``--set dem=PATH``, the vent in the DEM's coordinates.
 
-Defaults: Volcán de Colima (5 m GeoTIFF, UTM 13N, from ../shared/data/dem/), whose dome growth
+Defaults: Volcán de Colima (5 m GeoTIFF, UTM 13N, in data/dem/ with its provenance), whose dome growth
 the paper's authors modelled, with the vent at its summit (E 645,172, N 2,158,032). Mount St.
-Helens 1980 (30 m ESRI ASCII grid, UTM 10N) works too, e.g. the 1980 crater floor at
---set vent_x=562200 --set vent_y=5116400. Only a window of domain_half_width around the vent is
+Helens 1980 (30 m ESRI ASCII grid, UTM 10N) works too, e.g. the 1980 crater floor with
+--set dem=mount_st_helens_1980_30m.asc --set vent_x=562200 --set vent_y=5116400 (a name that
+is not a file here is looked up in data/dem/). Only a window of domain_half_width around the vent is
 kept; a DEM that cannot be read, a vent off it or NODATA in the window is an error before any
 simulation work.
 """
@@ -13,8 +14,8 @@ from pathlib import Path
 from lava_taichi.scene import vent_scene
 from lava_taichi.terrain import read_dem
 
-COLIMA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "dem" / \
-    "volcan_de_colima_5m_utm13n.tif"
+DEMS = Path(__file__).resolve().parents[1] / "data" / "dem"
+COLIMA = DEMS / "volcan_de_colima_5m_utm13n.tif"
 
 PARAMETERS = {
     "dem": str(COLIMA),
@@ -35,7 +36,10 @@ PRESETS = {"preview": {"particle_diameter": 0.75, "end_time": 4 * 3600.0,
 
 
 def build(params):
-    terrain = read_dem(params.dem, window=(params.vent_x, params.vent_y,
+    dem = Path(params.dem)
+    if not dem.is_file() and (DEMS / dem).is_file():
+        dem = DEMS / dem
+    terrain = read_dem(dem, window=(params.vent_x, params.vent_y,
                                            params.domain_half_width + 10.0))
     return vent_scene("real_dem_dome", params, terrain=terrain)
 

@@ -19,7 +19,7 @@ from lava_taichi.terrain import (Heightfield, TerrainError, inclined_plane, read
                                  shield_volcano, volcano_flank, write_esri_ascii)
 
 ROOT = Path(__file__).resolve().parents[1]
-DEM = ROOT.parent / "shared" / "data" / "dem"
+DEM = ROOT / "data" / "dem"
 VENT = {name: None for name in ("vent_x", "vent_y", "vent_radius", "vent_velocity",
                                 "slope_angle", "domain_half_width")}
 
@@ -152,7 +152,7 @@ def test_dem_round_trips_and_bad_dems_fail_clearly(tmp_path):
         Heightfield(0, 0, 10, 10, z)
 
 
-def test_real_dems_load_from_the_shared_folder():
+def test_the_real_dems_shipped_with_the_project_load():
     helens = read_dem(DEM / "mount_st_helens_1980_30m.asc", window=(562200.0, 5116400.0, 900.0))
     assert helens.dx == 30.0 and 900 < helens.z.min() < helens.z.max() < 2600
     with pytest.raises(TerrainError, match="NODATA"):
