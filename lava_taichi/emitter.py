@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import capacity
+
 
 @dataclass(frozen=True)
 class Vent:
@@ -52,6 +54,8 @@ def layer_sites(vent: Vent, d: float, parity: int = 0) -> np.ndarray:
     local ground where the vent knows its surface, so a vent on a slope follows it); odd layers
     are shifted by half a lattice spacing."""
     a = (2.0 * d**3) ** (1.0 / 3.0)
+    capacity.check(math.pi * (vent.radius / a) ** 2, d, f"one layer of a vent of radius "
+                   f"{vent.radius:g} m")
     shift = 0.5 * a * (parity % 2)
     grid = np.arange(-vent.radius - a, vent.radius + a, a)
     u, v = np.meshgrid(grid + shift, grid + shift, indexing="ij")

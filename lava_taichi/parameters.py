@@ -160,8 +160,9 @@ _DECLARATIONS = [
        "solver", low=1, high=10000, kind=int),
     _p("max_divergence_iterations", "", 100, "iteration cap of the divergence-free solver",
        "solver", low=1, high=10000, kind=int),
-    _p("viscosity_tolerance", "", 1e-2, "implicit viscosity: relative residual |r|/|b| of the "
-       "conjugate-gradient solve", "solver", low=0.0, high=1.0, low_open=True),
+    _p("viscosity_tolerance", "", 1e-2, "implicit viscosity: RMS velocity error to reach, as a "
+       "fraction of the lava's RMS speed (estimated by the change over the last 8 iterations)",
+       "solver", low=0.0, high=1.0, low_open=True),
     _p("max_viscosity_iterations", "", 100, "iteration cap of the viscosity solve", "solver",
        low=1, high=10000, kind=int),
     _p("max_neighbours", "", 64, "capacity of each particle's neighbour list", "solver", low=27,

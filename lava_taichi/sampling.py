@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import capacity
+
 
 def lattice(lower, upper, d: float, kind: str = "bcc") -> np.ndarray:
     """Sites of a lattice of volume d^3 per site inside the box [lower, upper].
@@ -26,7 +28,11 @@ def lattice(lower, upper, d: float, kind: str = "bcc") -> np.ndarray:
         offsets = [np.zeros(3), np.ones(3)]
     else:
         raise ValueError(f"unknown lattice {kind!r}")
-    counts = np.floor((upper - lower) / spacing + 1e-9).astype(int)
+    extents = (upper - lower) / spacing + 1e-9
+    layers = np.prod(np.floor(np.maximum(extents, 0.0)))  # checked before any array exists
+    capacity.check(layers / 4.0 if kind == "bcc" else layers, d,
+                   f"a box of {' x '.join(f'{e:.3g}' for e in upper - lower)} m filled")
+    counts = np.floor(extents).astype(int)
     start = lower + 0.5 * spacing + 0.5 * ((upper - lower) - counts * spacing) * np.array([1, 1, 0])
     stride = 2 if kind == "bcc" else 1
     sites = []

@@ -14,7 +14,8 @@ from types import ModuleType
 
 import numpy as np
 
-from .emitter import Vent
+from . import capacity
+from .emitter import Emission, Vent
 from .parameters import Params
 from .solids import Plane
 from .terrain import Heightfield
@@ -56,6 +57,11 @@ class Scene:
                 raise ValueError(f"the vent at ({vent.x:g}, {vent.y:g}) m lies off the terrain "
                                  f"(x {self.terrain.bounds[0]:g}..{self.terrain.bounds[1]:g}, "
                                  f"y {self.terrain.bounds[2]:g}..{self.terrain.bounds[3]:g} m)")
+        emitted = sum(Emission(vent, self.params.particle_diameter).expected_particles(
+            self.params.end_time) for vent in self.vents)
+        capacity.check(len(self.positions) + emitted, self.params.particle_diameter,
+                       f"scene {self.name!r} to t = {self.params.end_time:g} s",
+                       self.params.max_neighbours)
         for plane in self.planes:
             inside = plane.signed_distance(self.positions) < 0
             if inside.any():

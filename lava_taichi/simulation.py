@@ -27,6 +27,7 @@ import xarray as xr
 
 from . import backend, sampling
 from .boundary import Boundary
+from .capacity import check as check_memory
 from .dfsph import DFSPH
 from .emitter import Emission
 from .motion import Motion
@@ -92,6 +93,8 @@ class Simulation:
         start_count = len(scene.positions) if checkpoint is None else checkpoint.sizes["particle"]
         capacity = capacity or scene.capacity or start_count + sum(
             e.expected_particles(max(p.end_time - start_time, 0.0)) for e in self.emissions)
+        check_memory(capacity, p.particle_diameter, f"scene {scene.name!r} to t = "
+                     f"{p.end_time:g} s", p.max_neighbours)
         self.state = ParticleState(capacity, inflow=bool(scene.vents))
         self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
         contact = 0.5 * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)

@@ -70,6 +70,10 @@ class Heightfield:
 
     def crop(self, x: float, y: float, half_width: float) -> "Heightfield":
         """The part of the grid within half_width of (x, y) (a window around a vent)."""
+        x_min, x_max, y_min, y_max = self.bounds
+        if not (x_min <= x <= x_max and y_min <= y <= y_max):
+            raise TerrainError(f"({x:g}, {y:g}) m lies off the map, which covers x {x_min:g} .. "
+                               f"{x_max:g} m, y {y_min:g} .. {y_max:g} m")
         ny, nx = self.z.shape
         j0 = max(0, int(np.floor((x - half_width - self.x0) / self.dx)))
         j1 = min(nx - 1, int(np.ceil((x + half_width - self.x0) / self.dx)))
@@ -128,6 +132,7 @@ class _Unchecked:
     def __init__(self, x0, y0, dx, dy, z):
         self.x0, self.y0, self.dx, self.dy, self.z = x0, y0, dx, dy, z
 
+    bounds = Heightfield.bounds
     crop = Heightfield.crop
 
 

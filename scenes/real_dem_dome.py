@@ -12,7 +12,7 @@ simulation work.
 from pathlib import Path
 
 from lava_taichi.scene import vent_scene
-from lava_taichi.terrain import read_dem
+from lava_taichi.terrain import TerrainError, read_dem
 
 DEMS = Path(__file__).resolve().parents[1] / "data" / "dem"
 COLIMA = DEMS / "volcan_de_colima_5m_utm13n.tif"
@@ -39,8 +39,12 @@ def build(params):
     dem = Path(params.dem)
     if not dem.is_file() and (DEMS / dem).is_file():
         dem = DEMS / dem
-    terrain = read_dem(dem, window=(params.vent_x, params.vent_y,
-                                           params.domain_half_width + 10.0))
+    try:
+        terrain = read_dem(dem, window=(params.vent_x, params.vent_y,
+                                        params.domain_half_width + 10.0))
+    except TerrainError as error:
+        raise TerrainError(f"the vent (vent_x, vent_y) = ({params.vent_x:g}, {params.vent_y:g}) m "
+                           f"is not on the DEM {dem.name}: {error}") from None
     return vent_scene("real_dem_dome", params, terrain=terrain)
 
 

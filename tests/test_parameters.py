@@ -1,6 +1,7 @@
 """Parameters: validation before any work, with messages naming parameter, unit and range."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -54,3 +55,46 @@ def test_command_line_fails_at_once_naming_the_parameter(tmp_path, setting, name
     assert result.returncode == 2
     assert name in result.stderr and "must be" in result.stderr
     assert not out.exists(), "nothing may be written before the parameters are valid"
+
+
+@pytest.mark.parametrize("script, settings, message", [
+    ("dam_break.py", ["particle_diameter=1e-9"],
+     r"particle_diameter = 1e-09 m gives about 3.\de\+26 particles .* GiB .* use "
+     r"particle_diameter >= 0.00\d+ m"),
+    ("vent_on_plane.py", ["particle_diameter=1e-6"],
+     r"particle_diameter = 1e-06 m gives about .* particles \(one layer of a vent"),
+    ("real_dem_dome.py", ["vent_x=0"],
+     r"the vent \(vent_x, vent_y\) = \(0, 2\.15803e\+06\) m is not on the DEM "
+     r"volcan_de_colima_5m_utm13n.tif: .* lies off the map, which covers x 641502.5 \.\. "
+     r"645997.5 m"),
+])
+def test_impossible_scenes_are_refused_in_one_line_before_any_work(tmp_path, script, settings,
+                                                                  message):
+    out = tmp_path / "run"
+    command = [sys.executable, "-m", "lava_taichi.cli", "run", str(ROOT / "scenes" / script),
+               "--out", str(out)]
+    for setting in settings:
+        command += ["--set", setting]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    lines = [line for line in result.stderr.splitlines() if line.startswith("lava-taichi")]
+    assert len(lines) == 1 and re.search(message, lines[0]), result.stderr
+    assert "Taichi" not in result.stderr and not out.exists()
+
+
+def test_the_memory_estimate_matches_the_fields_a_simulation_allocates():
+    from lava_taichi import capacity
+    from lava_taichi.profiling import per_particle_bytes
+    from lava_taichi.scene import vent_scene
+    from lava_taichi.simulation import Simulation
+    from lava_taichi.solids import tilted_plane
+
+    names = ("vent_x", "vent_y", "vent_radius", "vent_velocity", "slope_angle",
+             "domain_half_width")
+    params = resolve(dict.fromkeys(names), {"particle_diameter": 0.1, "vent_radius": 0.3,
+                                            "rheology": "crystal", "end_time": 0.5})
+    simulation = Simulation(vent_scene("vent", params, planes=[tilted_plane(0.0)]))
+    slots = simulation.state.capacity
+    table = 2 * 4 * simulation.grid.table_capacity / slots  # the hash table's two int32 arrays
+    measured = sum(per_particle_bytes(simulation).values()) + table
+    assert capacity.slot_bytes(params.max_neighbours) == pytest.approx(measured, rel=0.15)

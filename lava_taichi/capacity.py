@@ -1,0 +1,48 @@
+"""How many particles fit in this machine's memory, checked before anything is allocated.
+
+A particle slot costs about BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbours bytes over
+all the Taichi fields of a simulation (state, neighbour lists and their hash table, solid terms,
+both pressure solvers, the viscosity solver, the step backup, the rheology; 1.4 kB with the
+default 64 neighbours, ``tests/test_capacity.py`` holds the estimate to the fields actually
+allocated). A scene whose particles cannot fit in the memory available now is refused with
+the numbers and the finest particle size that would fit.
+"""
+
+from __future__ import annotations
+
+import os
+
+from .parameters import ParameterError
+
+BYTES_PER_SLOT = 640
+BYTES_PER_NEIGHBOUR = 12  # neighbour index, kernel slope and viscous coupling of one pair
+
+
+def slot_bytes(max_neighbours: int) -> int:
+    return BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbours
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (MemAvailable on Linux, else the physical memory)."""
+    try:
+        with open("/proc/meminfo") as info:
+            for line in info:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def check(particles: float, particle_diameter: float, what: str, max_neighbours: int = 64) -> None:
+    """Refuse ``particles`` (a count or an estimate) that would not fit in memory."""
+    needed = particles * slot_bytes(max_neighbours)
+    available = available_memory()
+    if needed <= available:
+        return
+    finest = particle_diameter * (needed / available) ** (1.0 / 3.0)
+    raise ParameterError(
+        f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
+        f"({what}), {needed / 2**30:.3g} GiB at {slot_bytes(max_neighbours)} bytes each, but "
+        f"{available / 2**30:.3g} GiB of memory is available: use particle_diameter >= "
+        f"{finest:.2g} m, or a smaller scene")
