@@ -49,6 +49,11 @@ DT_GROWTH = 1.2  # the time step grows by at most this factor from one step to t
 # allows that, so it is a blow-up, not a flow.
 MAX_STEP_DISPLACEMENT = 1.0
 SPEED_BOUND_FACTOR = 2.0
+# No centre comes closer to a solid than this many lattice layers (boundary.py): a margin for
+# round-off and a terrain's curvature. Half a layer, where a lattice's lowest layer rests, held
+# the dam break's toe up and shortened its front by 1.5 % (d = 0.05 m); a quarter moved it by
+# less than its repeat noise.
+CONTACT_LAYERS = 0.25
 
 
 class SimulationError(RuntimeError):
@@ -97,7 +102,7 @@ class Simulation:
                      f"{p.end_time:g} s", p.max_neighbours)
         self.state = ParticleState(capacity, inflow=bool(scene.vents))
         self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
-        contact = 0.5 * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
+        contact = CONTACT_LAYERS * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
         self.boundary = Boundary(scene.planes, self.state, self.support_radius, contact,
                                  scene.terrain, scene.vents)
         self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)

@@ -72,8 +72,8 @@ class Heightfield:
         """The part of the grid within half_width of (x, y) (a window around a vent)."""
         x_min, x_max, y_min, y_max = self.bounds
         if not (x_min <= x <= x_max and y_min <= y <= y_max):
-            raise TerrainError(f"({x:g}, {y:g}) m lies off the map, which covers x {x_min:g} .. "
-                               f"{x_max:g} m, y {y_min:g} .. {y_max:g} m")
+            raise TerrainError(f"({x:.1f}, {y:.1f}) m lies off the map, which covers x "
+                               f"{x_min:.1f} .. {x_max:.1f} m, y {y_min:.1f} .. {y_max:.1f} m")
         ny, nx = self.z.shape
         j0 = max(0, int(np.floor((x - half_width - self.x0) / self.dx)))
         j1 = min(nx - 1, int(np.ceil((x + half_width - self.x0) / self.dx)))

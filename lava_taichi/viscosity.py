@@ -24,14 +24,18 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
   within a few per cent of the answer at any dt (the previous step's change, used before, was
   off by the ratio of the time steps whenever dt changed, and sent the Colima dome preview to
   1 km/s);
-* the solve stops on the velocity error, in m/s: the RMS of the preconditioned residual
-  D^-1 r, an estimate of the error e = A^-1 r, must fall below ``viscosity_tolerance`` times
-  the RMS speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The
-  residual |r| itself is useless there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured: |r|
-  RMS 781 m/s for an error of 3e-5 m/s). D^-1 r is the error of the modes the block-Jacobi
-  preconditioner resolves and underestimates that of the slowest modes; measured against a
-  solve converged to round-off, the true RMS error was 4-20 times the estimate in domes at
-  4e8 Pa s (``benchmarks/dome_spreading.py`` reports it per run).
+* the solve stops on the velocity error, in m/s, below ``viscosity_tolerance`` times the RMS
+  speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The residual
+  |r| says nothing there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured on the Colima
+  dome: |r| RMS 781 m/s for an error of 3e-5 m/s). Two measures of the error, and the solve
+  stops on either:
+  - a bound: with s the largest eigenvalue of dt times a particle's viscous diagonal block
+    (bounded by its trace), A >= I and A >= D / (1 + s) give |e|^2 <= r.A^-1 r <= (1 + s) r.D^-1 r,
+    which the CG has at hand (gamma). Tight for a weakly coupled system (a runny flow at a small
+    dt: one or two iterations), useless for a stiff one (s ~ 1e7);
+  - an estimate: how much the last CHECK_EVERY iterations changed the velocities. Against solves
+    converged to round-off on the Colima dome the true RMS error was 0.1-1.7 times it (16-40
+    iterations at the default 1 %; tests/test_stiff.py checks a manufactured answer).
 
 CG runs ``CHUNK`` iterations per kernel launch (Chronopoulos & Gear 1989: one neighbour pass and
 one reduction phase per iteration) and its scalars stay on the device.
@@ -48,8 +52,8 @@ SPEED_FLOOR = 1e-4
 # the error estimate: the change of the solution over this many iterations
 CHECK_EVERY = 8
 # device scalars of the CG iteration
-GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE = range(8)
-SCALARS = 8
+GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE, STIFFNESS = range(9)
+SCALARS = 9
 
 
 @ti.data_oriented
@@ -141,6 +145,8 @@ class ImplicitViscosity:
                 viscous += (c * (ui - self.solution[j]).dot(xij)) * xij
             inverse = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
             self.inverse_diagonal[i] = inverse
+            if not self.state.is_held(i):  # trace >= largest eigenvalue of -dt diagonal >= 0
+                ti.atomic_max(self.scalars[STIFFNESS], -dt * diagonal.trace())
             r = b[i] - (ui - dt * viscous)
             if self.state.is_held(i):
                 r = ti.Vector.zero(float, 3)
@@ -185,12 +191,14 @@ class ImplicitViscosity:
         for _ in ti.static(range(CHUNK)):
             if self.active[None]:
                 it = self.iterations[None]
+                bounded = (1.0 + self.scalars[STIFFNESS]) * self.scalars[GAMMA_NEW] <= \
+                    tolerance2 * self.scalars[XX]
                 estimated = it > 0 and it % CHECK_EVERY == 0 and \
                     self.scalars[CHANGE] <= tolerance2 * self.scalars[XX]
                 exact = self.scalars[DELTA] <= 0.0  # r = 0: nothing left to solve
-                if estimated or exact or it >= max_iterations:
+                if bounded or estimated or exact or it >= max_iterations:
                     self.active[None] = 0
-                    self.converged[None] = 1 if estimated or exact else 0
+                    self.converged[None] = 1 if bounded or estimated or exact else 0
                 else:
                     self.scalars[GAMMA] = self.scalars[GAMMA_NEW]
                     self.iterations[None] = it + 1

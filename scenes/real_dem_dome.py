@@ -43,8 +43,8 @@ def build(params):
         terrain = read_dem(dem, window=(params.vent_x, params.vent_y,
                                         params.domain_half_width + 10.0))
     except TerrainError as error:
-        raise TerrainError(f"the vent (vent_x, vent_y) = ({params.vent_x:g}, {params.vent_y:g}) m "
-                           f"is not on the DEM {dem.name}: {error}") from None
+        raise TerrainError(f"the vent (vent_x, vent_y) is not on the DEM {dem.name}: "
+                           f"{error}") from None
     return vent_scene("real_dem_dome", params, terrain=terrain)
 
 

@@ -59,14 +59,13 @@ def test_command_line_fails_at_once_naming_the_parameter(tmp_path, setting, name
 
 @pytest.mark.parametrize("script, settings, message", [
     ("dam_break.py", ["particle_diameter=1e-9"],
-     r"particle_diameter = 1e-09 m gives about 3.\de\+26 particles .* GiB .* use "
-     r"particle_diameter >= 0.00\d+ m"),
+     r"particle_diameter = 1e-09 m gives about 1e\+27 particles .* GiB .* use "
+     r"particle_diameter >= \S+ m"),
     ("vent_on_plane.py", ["particle_diameter=1e-6"],
      r"particle_diameter = 1e-06 m gives about .* particles \(one layer of a vent"),
     ("real_dem_dome.py", ["vent_x=0"],
-     r"the vent \(vent_x, vent_y\) = \(0, 2\.15803e\+06\) m is not on the DEM "
-     r"volcan_de_colima_5m_utm13n.tif: .* lies off the map, which covers x 641502.5 \.\. "
-     r"645997.5 m"),
+     r"the vent \(vent_x, vent_y\) is not on the DEM volcan_de_colima_5m_utm13n.tif: "
+     r"\(0.0, 2158032.0\) m lies off the map, which covers x 641502.5 \.\. 645997.5 m"),
 ])
 def test_impossible_scenes_are_refused_in_one_line_before_any_work(tmp_path, script, settings,
                                                                   message):

@@ -94,8 +94,9 @@ def test_particles_on_cell_faces_and_on_the_floor_surface_stay_finite():
 
 
 def test_a_solver_at_its_cap_makes_the_step_retry_smaller_and_is_reported():
-    # four iterations cannot meet the viscosity solve's test (the change over eight)
-    simulation = Simulation(block_scene(max_viscosity_iterations=4))
+    # stiff lava: four iterations meet neither of the viscosity solve's tests (its error bound
+    # is loose at this stiffness, its estimate needs eight iterations)
+    simulation = Simulation(block_scene(viscosity=1e8, max_viscosity_iterations=4))
     records = [simulation.step() for _ in range(10)]
     assert all(r.rejected_steps == 3 and r.unconverged for r in records)
     assert records[0].dt == pytest.approx(0.02 / 8)  # retried three times with half the dt
