@@ -46,13 +46,12 @@ CASES = {
     "mu1e8": (1e8, 0.5, 8, 50.0, 1.0),
     "mu1e8_h6": (1e8, 0.5, 6, 50.0, 1.0),
     "mu1e8_dt10": (1e8, 0.5, 8, 10.0, 1.0),
-    "mu1e8_dt1": (1e8, 0.5, 8, 1.0, 0.1),
-    "mu1e8_dt50_short": (1e8, 0.5, 8, 50.0, 0.1),
+    "mu1e8_dt1": (1e8, 0.5, 8, 1.0, 1.0),
     "mu1e10": (1e10, 50.0, 8, 50.0, 1.0),
-    "mu1e10_d0.5": (1e10, 0.5, 8, 50.0, 1.0e-3),
+    "mu1e10_d0.5": (1e10, 0.5, 8, 50.0, 0.03),
 }
-DEFAULT = ["mu1e4", "mu1e6", "mu1e8", "mu1e8_h6", "mu1e8_dt10", "mu1e8_dt1", "mu1e8_dt50_short",
-           "mu1e10", "mu1e10_d0.5"]
+DEFAULT = ["mu1e4", "mu1e6", "mu1e8", "mu1e8_h6", "mu1e8_dt10", "mu1e8_dt1", "mu1e10",
+           "mu1e10_d0.5"]
 
 
 def setup(viscosity: float, d: float, h0_particles: float) -> dict:
@@ -122,13 +121,16 @@ def run_case(name: str) -> dict:
 
 
 def compare_caps(rows: dict[str, dict]) -> list[dict]:
-    """Fronts at the same times for the same dome run with different max_time_step."""
+    """Fronts at the same times for the same dome run with max_time_step 1, 10 and 50 s: over
+    the whole run, and once the current is thin."""
     pairs = []
-    for a, b in (("mu1e8_dt1", "mu1e8_dt50_short"), ("mu1e8_dt10", "mu1e8")):
+    for a, b in (("mu1e8_dt1", "mu1e8"), ("mu1e8_dt10", "mu1e8")):
         if a in rows and b in rows:
             fa, fb = np.array(rows[a]["fronts"]), np.array(rows[b]["fronts"])
-            pairs.append({"cases": [a, b], "max_front_difference":
-                          float(np.abs(fa / fb - 1).max())})
+            thin = np.array(rows[b]["analytic"]) >= THIN * rows[b]["h0"]
+            pairs.append({"cases": [a, b],
+                          "max_front_difference": float(np.abs(fa / fb - 1).max()),
+                          "max_front_difference_thin": float(np.abs(fa / fb - 1)[thin].max())})
     return pairs
 
 
@@ -172,14 +174,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", nargs="+", default=DEFAULT, choices=list(CASES))
     parser.add_argument("--output", default="dome_spreading")
+    parser.add_argument("--update", action="store_true",
+                        help="keep the other cases of the stored JSON, replace those run now")
     args = parser.parse_args()
+    stored = RESULTS / f"{args.output}.json"
     rows = {}
+    if args.update and stored.is_file():
+        rows = {r["case"]: r for r in json.loads(stored.read_text())["cases"]}
     for name in args.cases:
         rows[name] = run_case(name)
         r = rows[name]
         print(f"{name}: {r['steps']} steps, front error at end {100 * r['front_error_end']:+.1f} %, "
               f"exponent {r['exponent']}, max speed {r['max_speed']:.3g} m/s, "
               f"{r['wall_time']:.0f} s", flush=True)
+    rows = {name: rows[name] for name in CASES if name in rows}
     result = {"cases": list(rows.values()), "max_time_step_comparison": compare_caps(rows)}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{args.output}.json").write_text(json.dumps(result, indent=2))
@@ -187,7 +195,8 @@ def main() -> None:
     print(table(list(rows.values())))
     for pair in result["max_time_step_comparison"]:
         print(f"{pair['cases'][0]} vs {pair['cases'][1]}: fronts differ by at most "
-              f"{100 * pair['max_front_difference']:.1f} %")
+              f"{100 * pair['max_front_difference']:.1f} % ("
+              f"{100 * pair['max_front_difference_thin']:.1f} % once thin)")
 
 
 if __name__ == "__main__":

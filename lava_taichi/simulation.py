@@ -4,16 +4,21 @@ One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 
 
 1. sort particles by cell, reorder them, build neighbour lists (neighbours.py);
 2. solid terms, density and DFSPH factors (boundary.py, dfsph.py);
-3. time step from the CFL condition dt <= cfl_number r / max|v|, capped by max_time_step;
+3. time step from the CFL condition dt <= cfl_number r / max|v|, capped by max_time_step and
+   by DT_GROWTH times the previous step;
 4. divergence-free solve;
-5. gravity, and the previous step's pressure (the warm start of the constant-density solve),
-   which balances the hydrostatic part of gravity before any viscosity acts;
-6. the implicit viscosity solve (eq. 7-8), on a velocity from which the hydrostatic load is
-   already removed, so wall friction never damps the gravity increment (a fluid at rest stays
-   at rest) and the viscous step sees only the flow;
+5. gravity, and half the previous step's pressure (the warm start of the constant-density
+   solve), which balances most of the hydrostatic part of gravity before any viscosity acts;
+6. the implicit viscosity solve (eq. 7-8), started from the velocity at the start of the step
+   and stopped on its velocity error in m/s (viscosity.py: what a stiff dome at dt = 50 s needs);
 7. the constant-density iterations (eq. 6), last, so the velocity that moves the particles
    keeps the density at rho0 (viscosity after them dilated the lava by ~2 %);
-8. advection x += dt v (eq. 9), then age and crystallization (rheology.py).
+8. the approach to solids limited, advection x += dt v (eq. 9), then age and crystallization
+   (rheology.py).
+
+Steps 4-7 are retried with half the dt when a solver ends at its cap, when a particle would
+move farther than a support radius, or faster than the scene's physics allows (a blow-up: if
+the retries do not cure it, the run stops naming the particle).
 """
 
 from __future__ import annotations
@@ -288,8 +293,9 @@ class Simulation:
         particle = int(self.state.id[index]) if 0 <= index < self.state.n else -1
         return (f"step {self.steps + 1}, t = {self.time:.6g} s: particle id {particle} at "
                 f"({where[0]:.6g}, {where[1]:.6g}, {where[2]:.6g}) m would move at {speed:.3g} m/s, "
-                f"above the {bound:.3g} m/s this scene allows (twice a free fall over its height "
-                f"plus its fastest vent or initial speed), still at dt = {dt:.3g} s after "
+                f"above the {bound:.3g} m/s this scene allows ({SPEED_BOUND_FACTOR:g} times a free "
+                f"fall over its height plus its fastest vent or initial speed), still at dt = "
+                f"{dt:.3g} s after "
                 f"{retries} retries with half the step: the run is unstable")
 
     def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
