@@ -15,17 +15,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
+from dam_break import run_lava_taichi
+
+from lava_taichi.viz.figures import pyplot, save
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from dam_break import run_lava_taichi  # noqa: E402
-from lava_taichi.figures import pyplot, save  # noqa: E402
 
 TOLERANCES = {
     "loose": {"density_tolerance": 1e-3, "divergence_tolerance": 1e-2, "viscosity_tolerance": 5e-2},

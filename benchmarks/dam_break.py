@@ -25,12 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import lava_taichi as lt
+from lava_taichi.analysis import huppert
+from lava_taichi.setup import sampling
+from lava_taichi.viz.figures import pyplot, save
 
-import lava_taichi as lt  # noqa: E402
-from lava_taichi import huppert, sampling  # noqa: E402
-from lava_taichi.figures import pyplot, save  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 RESULTS = ROOT / "benchmarks" / "results"
 SCENE = ROOT / "scenes" / "dam_break.py"

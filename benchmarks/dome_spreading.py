@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 import lava_taichi as lt
-from lava_taichi import huppert
-from lava_taichi.figures import pyplot, save
+from lava_taichi.analysis import huppert
+from lava_taichi.viz.figures import pyplot, save
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"

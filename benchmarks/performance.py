@@ -24,12 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import lava_taichi as lt
+from lava_taichi.solver.profiling import per_particle_bytes
+from lava_taichi.viz.figures import pyplot, save
 
-import lava_taichi as lt  # noqa: E402
-from lava_taichi.figures import pyplot, save  # noqa: E402
-from lava_taichi.profiling import per_particle_bytes  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 SCENE = ROOT / "scenes" / "dam_break.py"
 

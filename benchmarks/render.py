@@ -10,7 +10,6 @@ benchmarks/results/render.json and render.png and prints the README table.
 import argparse
 import json
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -18,11 +17,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from lava_taichi.viz.figures import pyplot, save
+from lava_taichi.viz.render import frame_for, render_dataset
 
-from lava_taichi.figures import pyplot, save  # noqa: E402
-from lava_taichi.render import frame_for, render_dataset  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 
 def dome(count: int, rng) -> xr.Dataset:

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from lava_taichi.figures import pyplot, save
+from lava_taichi.viz.figures import pyplot, save
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMS = ROOT / "data" / "dem"

@@ -12,8 +12,6 @@ file), a floor box with volume maps (Bender et al. 2019), DFSPH and Weiler et al
 kinematic viscosities mu/rho (SPLisHSPlasH's convention), CFL with a time-step cap.
 """
 
-import pysplishsplash as sph  # noqa: I001 -- before NumPy, whose OpenMP runtime it must not meet first
-
 import argparse
 import json
 import os
@@ -22,6 +20,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pysplishsplash as sph  # noqa: I001 -- before NumPy, whose OpenMP runtime it must not meet first
 
 BOX_OBJ = """v -0.5 -0.5 -0.5
 v 0.5 -0.5 -0.5

@@ -11,22 +11,20 @@ Writes benchmarks/results/stress.json and stress.png and prints a summary.
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
+import lava_taichi as lt
+from lava_taichi.viz.figures import pyplot, save
 
-import lava_taichi as lt  # noqa: E402
-from conftest import pool_scene  # noqa: E402
-from lava_taichi.figures import pyplot, save  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 
 def quiescent(steps: int) -> dict:
-    simulation = lt.Simulation(pool_scene(viscosity=1e6))
+    script = lt.load_script(ROOT / "scenes" / "resting_pool.py")
+    simulation = lt.Simulation(script.build(lt.resolve(script.PARAMETERS, {"viscosity": 1e6})))
     simulation.run(0.5)
     top0 = float(np.sort(simulation.positions()[:, 2])[-50:].mean())
     energy0 = simulation.records[-1].kinetic_energy

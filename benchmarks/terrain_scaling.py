@@ -12,20 +12,19 @@ Writes benchmarks/results/terrain_scaling.json and terrain_scaling.png and print
 import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from lava_taichi.parameters import resolve
+from lava_taichi.setup.scene import vent_scene
+from lava_taichi.setup.synthetic_volcanoes import inclined_plane
+from lava_taichi.solver.profiling import per_particle_bytes
+from lava_taichi.solver.simulation import Simulation
+from lava_taichi.viz.figures import pyplot, save
 
-from lava_taichi.figures import pyplot, save  # noqa: E402
-from lava_taichi.parameters import resolve  # noqa: E402
-from lava_taichi.profiling import per_particle_bytes  # noqa: E402
-from lava_taichi.scene import vent_scene  # noqa: E402
-from lava_taichi.simulation import Simulation  # noqa: E402
-from lava_taichi.terrain import inclined_plane  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 VENT = {name: None for name in ("vent_x", "vent_y", "vent_radius", "vent_velocity",
                                 "slope_angle", "domain_half_width")}

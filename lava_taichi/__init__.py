@@ -11,7 +11,7 @@ Python API::
 """
 
 from .parameters import CATALOGUE, ParameterError, Params, resolve
-from .scene import Scene, load_script
+from .setup.scene import Scene, load_script
 
 __all__ = ["CATALOGUE", "ParameterError", "Params", "Scene", "Simulation", "SimulationError",
            "load_script", "resolve", "run"]
@@ -20,11 +20,11 @@ __all__ = ["CATALOGUE", "ParameterError", "Params", "Scene", "Simulation", "Simu
 def __getattr__(name):
     # Taichi starts only when a simulation is used, so parameter checks stay instant.
     if name in ("Simulation", "SimulationError"):
-        from . import simulation
+        from .solver import simulation
 
         return getattr(simulation, name)
     if name == "run":
-        from .runner import run
+        from .runs.runner import run
 
         return run
     raise AttributeError(name)

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import taichi as ti
 
+from .errors import ParameterError
+
 _ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
 _PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
-_current: tuple[str, str] | None = None
+_current: tuple[str, str, bool] | None = None
 
 
 def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = False) -> None:
@@ -32,10 +34,7 @@ def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = Fals
     if arch != "cpu" and started in (ti.x64, ti.arm64):
         ti.reset()
         _current = None
-        raise RuntimeError(f"arch = {arch!r}: Taichi could not start that backend on this "
+        raise ParameterError(f"arch = {arch!r}: Taichi could not start that backend on this "
                            "machine (it would fall back to the CPU); use --set arch=cpu")
     _current = wanted
 
-
-def current() -> tuple[str, str, bool] | None:
-    return _current

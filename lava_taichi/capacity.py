@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 
-from .parameters import ParameterError
+from .errors import ParameterError
 
 BYTES_PER_SLOT = 640
 BYTES_PER_NEIGHBOUR = 12  # neighbour index, kernel slope and viscous coupling of one pair

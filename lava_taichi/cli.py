@@ -6,14 +6,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import health, parameters
-from .parameters import ParameterError
-from .scene import load_script
+from . import parameters
+from .errors import LavaTaichiError, RunDirectoryError, RunInterrupted, UsageError
+from .runs import health
+from .setup.scene import load_script
 
 
 def _run(args) -> int:
     if args.resume:
-        from .runner import resume
+        from .runs.runner import resume
 
         simulation = resume(args.resume, progress=not args.quiet)
         print(f"resumed: {simulation.steps} steps to t = {simulation.time:g} s; output in "
@@ -21,23 +22,23 @@ def _run(args) -> int:
         print("\n".join(health.describe(simulation.health)))
         return 0
     if not args.scene:
-        raise ValueError("give a scene script, or --resume DIR")
+        raise UsageError("give a scene script, or --resume DIR")
     script = load_script(args.scene)
     overrides = parameters.parse_assignments(args.set)
     if args.preset:
         presets = getattr(script, "PRESETS", {})
         if args.preset not in presets:
-            raise ValueError(f"scene {args.scene} has no preset {args.preset!r}; it has: "
+            raise UsageError(f"scene {args.scene} has no preset {args.preset!r}; it has: "
                              f"{', '.join(presets) or 'none'}")
         overrides = {**presets[args.preset], **overrides}
     params = parameters.resolve(script.PARAMETERS, overrides)
     scene = script.build(params)
     out = Path(args.out) if args.out else Path("runs") / Path(args.scene).stem
-    from .runner import run  # imports Taichi: only after the parameters are valid
+    from .runs.runner import run  # imports Taichi: only after the parameters are valid
 
     simulation = run(scene, out, progress=not args.quiet, script=args.scene, overrides=overrides)
     if hasattr(script, "report"):
-        script.report(simulation, out)
+        script.report(out)
     print(f"{simulation.steps} steps to t = {simulation.time:g} s; output in {out}")
     print("\n".join(health.describe(simulation.health)))
     return 0
@@ -51,28 +52,28 @@ def _parameters(args) -> int:
 def _vector(text: str) -> tuple[float, float, float]:
     values = tuple(float(v) for v in text.split(","))
     if len(values) != 3:
-        raise ValueError(f"expected three comma-separated numbers, got {text!r}")
+        raise UsageError(f"expected three comma-separated numbers, got {text!r}")
     return values
 
 
 def _slice_plane(args, first_snapshot):
     """The slice plane of the command line, or the default one through vent or lava centre."""
-    from .render import run_info
-    from .output import RunDirectory
-    from .slicing import SlicePlane, default_plane
+    from .analysis.slicing import SlicePlane, default_plane
+    from .runs.run_directory import RunDirectory
+    from .viz.render import run_info
 
     info = run_info(RunDirectory(args.run))
     thickness = args.slab or 2.0 * info.get("particle_diameter", 0.05)
     if args.plane_point or args.plane_normal:
         if not (args.plane_point and args.plane_normal):
-            raise ValueError("--plane-point and --plane-normal go together")
+            raise UsageError("--plane-point and --plane-normal go together")
         return SlicePlane(_vector(args.plane_point), _vector(args.plane_normal), thickness)
     return default_plane(first_snapshot, thickness, info.get("vent"))
 
 
 def _render(args) -> int:
-    from .output import RunDirectory, read_snapshot
-    from .render import render_run
+    from .runs.run_directory import RunDirectory, read_snapshot
+    from .viz.render import render_run
 
     plane = None
     if args.slice:
@@ -89,18 +90,18 @@ def _render(args) -> int:
 
 
 def _slice(args) -> int:
-    from .output import RunDirectory, read_snapshot, write_dataset
-    from .slicing import analyse, default_threshold, plot_analysis
+    from .analysis.slicing import analyse, default_threshold, plot_analysis
+    from .runs.run_directory import RunDirectory, read_snapshot, write_dataset
 
     directory = RunDirectory(args.run)
     paths = directory.snapshot_paths()
     if not paths:
-        raise ValueError(f"{directory.path} holds no snapshots")
+        raise RunDirectoryError(f"{directory.path} holds no snapshots")
     path = paths[-1] if args.snapshot is None else directory.snapshots / f"{args.snapshot:06d}.nc"
     ds = read_snapshot(path)
     field = args.field or ("crystal_fraction" if "crystal_fraction" in ds else "viscosity")
     if field not in ds:
-        raise ValueError(f"the run has no field {field!r}")
+        raise UsageError(f"the run has no field {field!r}")
     params = directory.params()
     threshold = default_threshold(ds, field, params) if args.threshold is None else args.threshold
     plane = _slice_plane(args, ds)
@@ -120,7 +121,7 @@ def _slice(args) -> int:
 
 
 def _export(args) -> int:
-    from .export import export_vtk
+    from .runs.export import export_vtk
 
     print(f"ParaView collection: {export_vtk(args.run, args.out)}")
     return 0
@@ -184,10 +185,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (ParameterError, FileNotFoundError, ValueError, RuntimeError) as error:
-        interrupted = type(error).__name__ == "RunInterrupted"
-        print(f"lava-taichi: {'' if interrupted else 'error: '}{error}", file=sys.stderr)
-        return 130 if interrupted else 2
+    except RunInterrupted as error:
+        print(f"lava-taichi: {error}", file=sys.stderr)
+        return 130
+    except LavaTaichiError as error:  # a user's mistake or an unstable run: one line
+        print(f"lava-taichi: error: {error}", file=sys.stderr)
+        return 2
 
 
 def run_script(path: str) -> None:

@@ -12,9 +12,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
-
-class ParameterError(ValueError):
-    """A parameter name is unknown or its value is outside the allowed range."""
+from .errors import ParameterError
 
 
 @dataclass(frozen=True)

@@ -4,9 +4,9 @@ Validation against the axisymmetric viscous gravity current of Huppert (1982) at
 Run it with ``lava-taichi run scenes/dam_break.py`` or ``python scenes/dam_break.py``.
 """
 
-from lava_taichi import sampling
-from lava_taichi.solids import floor
-from lava_taichi.scene import Scene
+from lava_taichi.setup import sampling
+from lava_taichi.setup.scene import Scene
+from lava_taichi.setup.solids import floor
 
 PARAMETERS = {
     "particle_diameter": 0.05,
@@ -27,11 +27,11 @@ def build(params) -> Scene:
     return Scene("dam_break", params, positions, planes=[floor(0.0)])
 
 
-def report(simulation, out):
-    """Compare the final state with Huppert (1982) and write renders/ and the profile plot."""
-    from lava_taichi.dam_break_report import write_report
+def report(out):
+    """Compare the final snapshot with Huppert (1982); write the profile plot and a render."""
+    from lava_taichi.analysis.dam_break_report import write_report
 
-    write_report(simulation, out)
+    write_report(out)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ at 1e7 Pa s it first builds a dome. ``--preset preview`` coarsens the particles 
 the time so that the flow down the steepest path shows in minutes.
 """
 
-from lava_taichi.scene import FLANK_PARAMETERS, FLANK_PREVIEW, flank_scene
+from lava_taichi.setup.scene import FLANK_PARAMETERS, FLANK_PREVIEW, flank_scene
 
 PARAMETERS = {**FLANK_PARAMETERS, "viscosity": 1e3, "end_time": 2000.0,
               "snapshot_interval": 100.0}

@@ -6,7 +6,7 @@ alpha = 100 Pa to 8000 s, or mu* = 1e5 Pa s with alpha = 10, 100, 500 Pa to 2000
 streams; channels and a tube form where the margins stiffen.
 """
 
-from lava_taichi.scene import FLANK_PARAMETERS, FLANK_PREVIEW, flank_scene
+from lava_taichi.setup.scene import FLANK_PARAMETERS, FLANK_PREVIEW, flank_scene
 
 PARAMETERS = {**FLANK_PARAMETERS, "rheology": "age", "viscosity": 1e4, "viscosity_rate": 100.0,
               "end_time": 8000.0, "snapshot_interval": 200.0}

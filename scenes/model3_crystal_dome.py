@@ -9,8 +9,8 @@ crystal-rich carapace at high mu*. The preview emits 5x faster with coarser part
 fills the crater in its 12 h (~1020 m^3).
 """
 
-from lava_taichi.scene import vent_scene
-from lava_taichi.terrain import shield_volcano
+from lava_taichi.setup.scene import vent_scene
+from lava_taichi.setup.synthetic_volcanoes import shield_volcano
 
 PARAMETERS = {
     "particle_diameter": 0.25,

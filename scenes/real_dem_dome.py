@@ -11,8 +11,9 @@ simulation work.
 
 from pathlib import Path
 
-from lava_taichi.scene import vent_scene
-from lava_taichi.terrain import TerrainError, read_dem
+from lava_taichi.errors import TerrainError
+from lava_taichi.setup.dem import read_dem
+from lava_taichi.setup.scene import vent_scene
 
 DEMS = Path(__file__).resolve().parents[1] / "data" / "dem"
 COLIMA = DEMS / "volcan_de_colima_5m_utm13n.tif"

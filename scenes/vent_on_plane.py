@@ -5,8 +5,8 @@ of radius ``vent_radius`` at ``vent_velocity`` and flows down a plane inclined b
 ``slope_angle`` (falling along +x).
 """
 
-from lava_taichi.scene import vent_scene
-from lava_taichi.solids import tilted_plane
+from lava_taichi.setup.scene import vent_scene
+from lava_taichi.setup.solids import tilted_plane
 
 PARAMETERS = {
     "particle_diameter": 0.1,

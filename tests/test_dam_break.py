@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from lava_taichi import huppert
+from lava_taichi.analysis import huppert
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -79,7 +79,7 @@ def test_the_step_does_not_depend_on_the_particle_order(monkeypatch):
     that reorders the state every step ends where one reordering every 16 steps does (one
     thread, so that reductions add in one order)."""
     import lava_taichi as lt
-    from lava_taichi import simulation as stepping
+    from lava_taichi.solver import simulation as stepping
 
     script = lt.load_script(ROOT / "scenes" / "dam_break.py")
     params = lt.resolve(script.PARAMETERS, {"particle_diameter": 0.1, "deterministic": True})

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from lava_taichi.halfspace import _friction_weight, corner_tables, tables, wedge_tables
-from lava_taichi.sph_kernel import w_np
+from lava_taichi.solver.halfspace import _friction_weight, corner_tables, tables, wedge_tables
+from lava_taichi.solver.sph_kernel import w_np
 
 
 def quadrature_grid(lower=(-1.0, -1.0, -1.0), h=1 / 80):

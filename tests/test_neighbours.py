@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from lava_taichi import backend
-from lava_taichi.neighbours import NeighbourGrid
-from lava_taichi.state import ParticleState
+from lava_taichi.solver.neighbours import NeighbourGrid
+from lava_taichi.solver.state import ParticleState
 
 
 def brute_force(x, r):

@@ -2,9 +2,9 @@
 
 import pytest
 
-from lava_taichi.output import RunDirectory, RunDirectoryError, read_snapshot
 from lava_taichi.parameters import resolve
-from lava_taichi.runner import snapshot_times
+from lava_taichi.runs.run_directory import RunDirectory, RunDirectoryError, read_snapshot
+from lava_taichi.runs.runner import snapshot_times
 
 
 def test_snapshot_schedule_ends_exactly_at_end_time():

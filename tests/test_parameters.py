@@ -83,10 +83,10 @@ def test_impossible_scenes_are_refused_in_one_line_before_any_work(tmp_path, scr
 
 def test_the_memory_estimate_matches_the_fields_a_simulation_allocates():
     from lava_taichi import capacity
-    from lava_taichi.profiling import per_particle_bytes
-    from lava_taichi.scene import vent_scene
-    from lava_taichi.simulation import Simulation
-    from lava_taichi.solids import tilted_plane
+    from lava_taichi.setup.scene import vent_scene
+    from lava_taichi.setup.solids import tilted_plane
+    from lava_taichi.solver.profiling import per_particle_bytes
+    from lava_taichi.solver.simulation import Simulation
 
     names = ("vent_x", "vent_y", "vent_radius", "vent_velocity", "slope_angle",
              "domain_half_width")

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from lava_taichi import sampling
-from lava_taichi.export import export_vtk
-from lava_taichi.output import RunDirectory
+from lava_taichi.analysis.slicing import SlicePlane, analyse, slab_mask
 from lava_taichi.parameters import resolve
-from lava_taichi.render import RenderError, frame_for, render_dataset, render_run
-from lava_taichi.slicing import SlicePlane, analyse, slab_mask
+from lava_taichi.runs.export import export_vtk
+from lava_taichi.runs.run_directory import RunDirectory
+from lava_taichi.setup import sampling
+from lava_taichi.viz.render import RenderError, frame_for, render_dataset, render_run
 
 D = 0.05
 

@@ -1,9 +1,9 @@
 """A pool at rest in a box stays at rest, at the rest density, and keeps its mass."""
 
 import numpy as np
+from helpers import pool_scene
 
-from conftest import pool_scene
-from lava_taichi.simulation import Simulation
+from lava_taichi.solver.simulation import Simulation
 
 
 def test_pool_at_rest_stays_at_rest():

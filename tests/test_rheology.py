@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from lava_taichi import sampling
 from lava_taichi.parameters import ParameterError, resolve
-from lava_taichi.rheology import costa_viscosity
-from lava_taichi.scene import Scene
-from lava_taichi.simulation import Simulation
-from lava_taichi.solids import floor
+from lava_taichi.setup import sampling
+from lava_taichi.setup.scene import Scene
+from lava_taichi.setup.solids import floor
+from lava_taichi.solver.rheology import costa_viscosity
+from lava_taichi.solver.simulation import Simulation
 
 REFERENCE = {0.1: 1.3283, 0.3: 4.9012, 0.5: 12329.0, 0.6: 41796.0, 0.83: 4.229e5}
 

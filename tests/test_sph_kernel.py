@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from lava_taichi import sampling
-from lava_taichi.sph_kernel import W_np, dw_np, grad_W_np
+from lava_taichi.setup import sampling
+from lava_taichi.solver.sph_kernel import W_np, dw_np, grad_W_np
 
 
 def lattice_offsets(d, r, kind="cubic"):

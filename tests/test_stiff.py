@@ -6,12 +6,12 @@ import json
 import numpy as np
 import pytest
 
-from lava_taichi import sampling
 from lava_taichi.parameters import resolve
-from lava_taichi.runner import run
-from lava_taichi.scene import Scene, vent_scene
-from lava_taichi.simulation import Simulation, SimulationError
-from lava_taichi.solids import floor, tilted_plane
+from lava_taichi.runs.runner import run
+from lava_taichi.setup import sampling
+from lava_taichi.setup.scene import Scene, vent_scene
+from lava_taichi.setup.solids import floor, tilted_plane
+from lava_taichi.solver.simulation import Simulation, SimulationError
 
 VENT = {name: None for name in ("vent_x", "vent_y", "vent_radius", "vent_velocity",
                                 "slope_angle", "domain_half_width")}
@@ -31,7 +31,7 @@ def test_the_viscosity_solve_returns_velocities_to_the_stated_accuracy_in_m_per_
     eight iterations, measured 0.1-1.7 times the true error: README)."""
     simulation = Simulation(stiff_block())
     simulation.step()  # neighbour lists, densities and couplings for this configuration
-    viscosity, state, n, dt = simulation.viscosity, simulation.state, simulation.state.n, 50.0
+    viscosity, state, n, dt = simulation.viscosity_solver, simulation.state, simulation.state.n, 50.0
     x = state.to_numpy(state.x)
     v_true = 1e-3 * np.stack([np.sin(x[:, 1]) + x[:, 2], np.cos(x[:, 0]) * x[:, 2],
                               0.1 * x[:, 0] * x[:, 1]], axis=1)

@@ -3,14 +3,14 @@ non-convergence, and instabilities reported with the step and the particle."""
 
 import numpy as np
 import pytest
+from helpers import pool_scene
 
-from conftest import pool_scene
-from lava_taichi import sampling
 from lava_taichi.parameters import resolve
-from lava_taichi.runner import run
-from lava_taichi.scene import Scene
-from lava_taichi.simulation import Simulation, SimulationError
-from lava_taichi.solids import floor
+from lava_taichi.runs.runner import run
+from lava_taichi.setup import sampling
+from lava_taichi.setup.scene import Scene
+from lava_taichi.setup.solids import floor
+from lava_taichi.solver.simulation import Simulation, SimulationError
 
 D = 0.05
 

@@ -10,13 +10,15 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from lava_taichi.emitter import Emission, Vent
+from lava_taichi.errors import TerrainError
 from lava_taichi.parameters import resolve
-from lava_taichi.scene import load_script, vent_scene
-from lava_taichi.simulation import Simulation
-from lava_taichi.solids import tilted_plane
-from lava_taichi.terrain import (Heightfield, TerrainError, inclined_plane, read_dem,
-                                 shield_volcano, volcano_flank, write_esri_ascii)
+from lava_taichi.setup.dem import read_dem, write_esri_ascii
+from lava_taichi.setup.scene import load_script, vent_scene
+from lava_taichi.setup.solids import tilted_plane
+from lava_taichi.setup.synthetic_volcanoes import inclined_plane, shield_volcano, volcano_flank
+from lava_taichi.setup.terrain import Heightfield
+from lava_taichi.setup.vents import Emission, Vent
+from lava_taichi.solver.simulation import Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 DEM = ROOT / "data" / "dem"
@@ -111,7 +113,7 @@ def test_particles_leaving_the_window_are_removed_and_counted():
 
 def test_cost_grows_with_the_lava_not_with_the_map():
     """The same lava on a map 100 times larger: identical particle state, same boundary cost."""
-    from lava_taichi.profiling import per_particle_bytes
+    from lava_taichi.solver.profiling import per_particle_bytes
 
     costs = []
     for size in (200.0, 2000.0):

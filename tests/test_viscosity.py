@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from lava_taichi import sampling
 from lava_taichi.parameters import resolve
-from lava_taichi.scene import Scene
-from lava_taichi.simulation import Simulation
+from lava_taichi.setup import sampling
+from lava_taichi.setup.scene import Scene
+from lava_taichi.solver.simulation import Simulation
 
 
 def test_shear_wave_decays_as_exp_minus_nu_k2_t():
@@ -39,7 +39,7 @@ def test_shear_wave_decays_as_exp_minus_nu_k2_t():
 @pytest.mark.parametrize("mu", [1e2, 1e12])
 def test_extreme_viscosity_stays_bounded(mu):
     """A jet of fluid across a floor: no NaN, no speed-up, for mu = 1e2 and 1e12 Pa s."""
-    from lava_taichi.solids import floor
+    from lava_taichi.setup.solids import floor
 
     d = 0.05
     params = resolve({}, {"particle_diameter": d, "viscosity": mu, "max_time_step": 0.01})

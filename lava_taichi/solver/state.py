@@ -11,6 +11,8 @@ checkpoint saves them all. Nothing here copies to NumPy except ``to_numpy``, ``s
 import numpy as np
 import taichi as ti
 
+from ..errors import SimulationError
+
 
 @ti.data_oriented
 class ParticleState:
@@ -72,7 +74,7 @@ class ParticleState:
         """Append particles (fresh ids); returns the index range they occupy."""
         count = len(positions)
         if self.n + count > self.capacity:
-            raise RuntimeError(
+            raise SimulationError(
                 f"particle capacity {self.capacity} exceeded ({self.n} + {count})")
         if count == 0:
             return slice(self.n, self.n)
@@ -99,7 +101,7 @@ class ParticleState:
         """Restore registered fields saved by ``save`` (into a state of at least that size)."""
         n = len(arrays["x"])
         if n > self.capacity:
-            raise RuntimeError(f"a checkpoint of {n} particles does not fit capacity {self.capacity}")
+            raise SimulationError(f"a checkpoint of {n} particles does not fit capacity {self.capacity}")
         for name, f in self.registered.items():
             full = f.to_numpy()
             full[:n] = arrays[name]

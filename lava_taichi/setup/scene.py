@@ -14,11 +14,12 @@ from types import ModuleType
 
 import numpy as np
 
-from . import capacity
-from .emitter import Emission, Vent
-from .parameters import Params
+from .. import capacity
+from ..errors import SceneError, TerrainError
+from ..parameters import Params
 from .solids import Plane
 from .terrain import Heightfield
+from .vents import Emission, Vent
 
 
 @dataclass
@@ -45,16 +46,16 @@ class Scene:
             self.velocities = np.zeros_like(self.positions)
         self.velocities = np.ascontiguousarray(self.velocities, dtype=np.float64).reshape(-1, 3)
         if self.velocities.shape != self.positions.shape:
-            raise ValueError("velocities must have the shape of positions")
+            raise SceneError("velocities must have the shape of positions")
         if len(self.positions) == 0 and not self.vents:
-            raise ValueError(f"scene {self.name!r} holds no fluid particles and no vent: check "
+            raise SceneError(f"scene {self.name!r} holds no fluid particles and no vent: check "
                              "its geometry against particle_diameter")
         if self.terrain is not None and self.domain is None:
             x_min, x_max, y_min, y_max = self.terrain.bounds
             self.domain = (x_min, x_max, y_min, y_max, float(self.terrain.z.min()) - 100.0)
         for vent in self.vents:
             if self.terrain is not None and not self.terrain.contains(vent.x, vent.y):
-                raise ValueError(f"the vent at ({vent.x:g}, {vent.y:g}) m lies off the terrain "
+                raise TerrainError(f"the vent at ({vent.x:g}, {vent.y:g}) m lies off the terrain "
                                  f"(x {self.terrain.bounds[0]:g}..{self.terrain.bounds[1]:g}, "
                                  f"y {self.terrain.bounds[2]:g}..{self.terrain.bounds[3]:g} m)")
         emitted = sum(Emission(vent, self.params.particle_diameter).expected_particles(
@@ -65,7 +66,7 @@ class Scene:
         for plane in self.planes:
             inside = plane.signed_distance(self.positions) < 0
             if inside.any():
-                raise ValueError(f"scene {self.name!r}: {int(inside.sum())} fluid particles "
+                raise SceneError(f"scene {self.name!r}: {int(inside.sum())} fluid particles "
                                  f"start inside the solid {plane}")
 
 
@@ -106,7 +107,7 @@ def vent_scene(name: str, params: Params, terrain: Heightfield | None = None,
     if terrain is not None:
         if not terrain.contains(p.vent_x, p.vent_y):
             x_min, x_max, y_min, y_max = terrain.bounds
-            raise ValueError(f"vent_x, vent_y = ({p.vent_x:g}, {p.vent_y:g}) m lies off the "
+            raise TerrainError(f"vent_x, vent_y = ({p.vent_x:g}, {p.vent_y:g}) m lies off the "
                              f"terrain (x {x_min:g}..{x_max:g} m, y {y_min:g}..{y_max:g} m)")
         terrain = terrain.crop(p.vent_x, p.vent_y, p.domain_half_width)
         surface = terrain.height
@@ -136,7 +137,7 @@ FLANK_PREVIEW = {"particle_diameter": 2.5, "vent_radius": 12.5, "end_time": 240.
 
 def flank_scene(name: str, params: Params) -> Scene:
     """A vent on the synthetic volcano flank of models 1 and 2."""
-    from .terrain import volcano_flank
+    from .synthetic_volcanoes import volcano_flank
 
     terrain = volcano_flank(params.terrain_size, params.terrain_cell, params.terrain_relief,
                             params.terrain_roughness, seed=params.terrain_seed)
@@ -147,11 +148,11 @@ def load_script(path: str | Path) -> ModuleType:
     """Import a scene script (a file declaring PARAMETERS and build)."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"scene script {path} does not exist")
+        raise SceneError(f"scene script {path} does not exist")
     spec = importlib.util.spec_from_file_location(f"lava_taichi_scene_{path.stem}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     for name in ("PARAMETERS", "build"):
         if not hasattr(module, name):
-            raise ValueError(f"scene script {path} lacks {name}")
+            raise SceneError(f"scene script {path} lacks {name}")
     return module

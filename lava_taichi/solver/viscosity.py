@@ -45,8 +45,9 @@ one reduction phase per iteration) and its scalars stay on the device.
 import numpy as np
 import taichi as ti
 
-CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
-REGULARIZATION = 0.01
+from ..discretization import ITERATIONS_PER_LAUNCH, REGULARIZATION, particle_mass, support_radius
+
+CHUNK = ITERATIONS_PER_LAUNCH
 # the solution's speed below which velocities are not resolved: 1e-4 d per step
 SPEED_FLOOR = 1e-4
 # the error estimate: the change of the solution over this many iterations
@@ -63,8 +64,8 @@ class ImplicitViscosity:
         self.state = state
         self.grid = grid
         self.boundary = boundary
-        self.r = 2.0 * particle_diameter
-        self.m = density * particle_diameter**3
+        self.r = support_radius(particle_diameter)
+        self.m = particle_mass(density, particle_diameter)
         self.boundary_viscosity = boundary_viscosity
         capacity = state.capacity
         vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731

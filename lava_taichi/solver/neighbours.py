@@ -14,9 +14,9 @@ returns the permutation to apply); in between, lists reach particles through ``o
 """
 
 
-import math
-
 import taichi as ti
+
+from .sph_kernel import slope
 
 _BLOCK = 1024  # block length of the two-level prefix sum
 
@@ -154,7 +154,6 @@ class NeighbourGrid:
         self.most_found[None] = 0
         inv_r = 1.0 / r
         r2 = r * r
-        slope_scale = 48.0 / (math.pi * r**5)
         for i in range(n):
             xi = x[i]
             home = cell_of(xi, inv_r)
@@ -167,10 +166,9 @@ class NeighbourGrid:
                     d2 = (xi - x[j]).norm_sqr()
                     if d2 < r2 and j != i:
                         if found < self.max_neighbours:
-                            q = ti.sqrt(d2) * inv_r
-                            slope = 3.0 * q - 2.0 if q <= 0.5 else -(1.0 - q) ** 2 / q
                             self.neighbours[i, found] = j
-                            self.slope[i, found] = ti.cast(slope_scale * slope, ti.f32)
+                            q = ti.sqrt(d2) * inv_r
+                            self.slope[i, found] = ti.cast(slope(q, r), ti.f32)
                         found += 1
             self.count[i] = ti.min(found, self.max_neighbours)
             ti.atomic_max(self.most_found[None], found)

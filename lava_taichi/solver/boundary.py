@@ -30,8 +30,8 @@ No boundary particles exist, so memory and time grow with the lava, not with the
 import numpy as np
 import taichi as ti
 
+from ..setup.solids import Plane, plane_groups
 from .halfspace import CORNER_SIZE, TABLE_SIZE, WEDGE_SIZE, corner_tables, tables, wedge_tables
-from .solids import Plane, plane_groups
 
 PENETRATION_TOLERANCE = 1e-3  # of the contact distance: deeper is a leak, counted in pushed_out
 

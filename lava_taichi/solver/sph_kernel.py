@@ -27,20 +27,11 @@ def W(distance, r):
 
 
 @ti.func
-def grad_W(x, r):
-    """Gradient of W at x (the vector x_i - x_j), pointing along x with dW/d|x| <= 0."""
-    distance = x.norm()
-    q = distance / r
-    result = x * 0.0
-    if distance > 1e-9 * r and q < 1.0:
-        l = 48.0 / (math.pi * r * r * r)
-        slope = 0.0
-        if q <= 0.5:
-            slope = l * q * (3.0 * q - 2.0)
-        else:
-            slope = -l * (1.0 - q) ** 2
-        result = (slope / (r * distance)) * x
-    return result
+def slope(q, r):
+    """W'(|x|) / |x| at q = |x| / r in (0, 1), so that grad W(x) = slope x: the neighbour lists
+    store it, and no pass takes a square root."""
+    value = 3.0 * q - 2.0 if q <= 0.5 else -(1.0 - q) ** 2 / q
+    return 48.0 / (math.pi * r**5) * value
 
 
 def w_np(q: np.ndarray) -> np.ndarray:

@@ -30,10 +30,11 @@ import math
 
 import taichi as ti
 
+from ..discretization import ITERATIONS_PER_LAUNCH, particle_mass, support_radius
 from .sph_kernel import W
 
 WARM_START_FACTOR = 0.5  # of the previous pressure (see the module docstring)
-CHUNK = 2  # iterations per kernel launch (more unrolling compiles much slower)
+CHUNK = ITERATIONS_PER_LAUNCH
 # A divergence is not corrected where fewer than 20 neighbours (SPLisHSPlasH's 3-D threshold for
 # support 2d) are in reach; the solid counts with the neighbours a full support would hold.
 DEFICIENT_NEIGHBOURS = 20
@@ -46,9 +47,9 @@ class DFSPH:
         self.state = state
         self.grid = grid
         self.boundary = boundary
-        self.r = 2.0 * particle_diameter
+        self.r = support_radius(particle_diameter)
         self.rho0 = density
-        self.m = density * particle_diameter**3
+        self.m = particle_mass(density, particle_diameter)
         self.self_density = self.m * 8.0 / (math.pi * self.r**3)
         self.beta_floor = 1e-12 * (self.m / self.r**4) ** 2
         capacity = state.capacity

@@ -35,8 +35,8 @@ def per_particle_bytes(simulation) -> dict[str, int]:
     dimension is the particle capacity (state, solvers, neighbour lists, rheology)."""
     capacity = simulation.state.capacity
     components = {"state": simulation.state, "neighbours": simulation.grid,
-                  "solids": simulation.boundary, "pressure": simulation.pressure,
-                  "viscosity": simulation.viscosity, "rheology": simulation.rheology}
+                  "solids": simulation.boundary, "pressure": simulation.pressure_solver,
+                  "viscosity": simulation.viscosity_solver, "rheology": simulation.rheology}
     sizes = {}
     for name, component in components.items():
         total = 0

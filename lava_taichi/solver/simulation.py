@@ -30,19 +30,21 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from . import backend, sampling
+from .. import backend
+from ..capacity import check as check_memory
+from ..discretization import support_radius
+from ..errors import SimulationError
+from ..setup import sampling
+from ..setup.scene import Scene
+from ..setup.vents import Emission
 from .boundary import Boundary
-from .capacity import check as check_memory
 from .dfsph import DFSPH
-from .emitter import Emission
 from .motion import Motion
 from .neighbours import NeighbourGrid
 from .profiling import PhaseTimer
 from .rheology import Rheology
-from .scene import Scene
 from .state import ParticleState, StepBackup
 from .viscosity import ImplicitViscosity
-
 
 # Steps between reorderings of the particle state by cell (memory locality; SPEC section 11).
 REORDER_INTERVAL = 16
@@ -59,10 +61,6 @@ SPEED_BOUND_FACTOR = 2.0
 # the dam break's toe up and shortened its front by 1.5 % (d = 0.05 m); a quarter moved it by
 # less than its repeat noise.
 CONTACT_LAYERS = 0.25
-
-
-class SimulationError(RuntimeError):
-    """The run cannot continue (instability, overflow); the message names step and particle."""
 
 
 @dataclass
@@ -97,7 +95,7 @@ class Simulation:
         backend.ensure(p.arch, p.precision, p.deterministic)
         self.scene = scene
         self.params = p
-        self.support_radius = 2.0 * p.particle_diameter
+        self.support_radius = support_radius(p.particle_diameter)
         self.emissions = [Emission(vent, p.particle_diameter) for vent in scene.vents]
         start_time = 0.0 if checkpoint is None else float(checkpoint.attrs["time"])
         start_count = len(scene.positions) if checkpoint is None else checkpoint.sizes["particle"]
@@ -110,14 +108,14 @@ class Simulation:
         contact = CONTACT_LAYERS * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
         self.boundary = Boundary(scene.planes, self.state, self.support_radius, contact,
                                  scene.terrain, scene.vents)
-        self.pressure = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
-        self.viscosity = None
+        self.pressure_solver = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
+        self.viscosity_solver = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
-            self.viscosity = ImplicitViscosity(self.state, self.grid, self.boundary,
+            self.viscosity_solver = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                p.particle_diameter, p.density, p.boundary_viscosity)
-        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure.m, scene.domain)
+        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure_solver.m, scene.domain)
         self.rheology = Rheology(self.state, p)
-        self.backup = StepBackup(self.state, self.pressure)
+        self.backup = StepBackup(self.state, self.pressure_solver)
         self._dt_cap = math.inf
         self.ground_level = scene.ground_level()
         self.source_speed = scene.source_speed()
@@ -239,9 +237,9 @@ class Simulation:
                 f"{p.max_neighbours}; raise it with --set max_neighbours=...")
         with self.timer("density and factors"):
             self.boundary.compute(n)
-            self.pressure.compute_density_and_factor(n)
-        excess_mean = float(self.pressure.excess_sum[None]) / max(n, 1)
-        excess_max = float(self.pressure.excess_max[None])
+            self.pressure_solver.compute_density_and_factor(n)
+        excess_mean = float(self.pressure_solver.excess_sum[None]) / max(n, 1)
+        excess_max = float(self.pressure_solver.excess_max[None])
         rejected = 0
         while True:
             self.backup.save(n)
@@ -303,24 +301,24 @@ class Simulation:
         within its cap."""
         p = self.params
         with self.timer("divergence solve"):
-            div_it = self.pressure.solve_divergence(n, dt, p.divergence_tolerance,
+            div_it = self.pressure_solver.solve_divergence(n, dt, p.divergence_tolerance,
                                                     p.max_divergence_iterations)
         converged = div_it < p.max_divergence_iterations
-        if self.viscosity is not None:
-            self.viscosity.remember_start(n)
+        if self.viscosity_solver is not None:
+            self.viscosity_solver.remember_start(n)
         with self.timer("density solve"):
             self.motion.add_gravity(n, dt)
-            self.pressure.warm_start_density(n, dt)
+            self.pressure_solver.warm_start_density(n, dt)
         visc_it = 0
-        if self.viscosity is not None:
+        if self.viscosity_solver is not None:
             with self.timer("viscosity solve"):
-                visc_it, visc_ok = self.viscosity.solve(n, dt, p.viscosity_tolerance,
+                visc_it, visc_ok = self.viscosity_solver.solve(n, dt, p.viscosity_tolerance,
                                                         p.max_viscosity_iterations)
                 converged &= visc_ok
         with self.timer("density solve"):
-            dens_it = self.pressure.solve_density(n, dt, p.density_tolerance,
+            dens_it = self.pressure_solver.solve_density(n, dt, p.density_tolerance,
                                                   p.max_density_iterations)
-        converged &= self.pressure.remaining_error(n) <= p.density_tolerance
+        converged &= self.pressure_solver.remaining_error(n) <= p.density_tolerance
         return div_it, visc_it, dens_it, bool(converged)
 
     def run(self, until: float, on_step=None) -> None:

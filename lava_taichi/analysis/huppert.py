@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ParameterError
+
 XI_N = (1024.0 / (81.0 * math.pi**3)) ** 0.125
 XI_CONSTANT_FLUX = 0.715
 
@@ -89,7 +91,7 @@ def measure(positions: np.ndarray, t: float, particle_diameter: float, density: 
     r_n = front_radius(t, volume, density, viscosity, g)
     edges = np.arange(0.0, r_n + 1e-12, annulus_width)
     if len(edges) < 2:
-        raise ValueError(f"annulus_width = {annulus_width} m is wider than the front radius "
+        raise ParameterError(f"annulus_width = {annulus_width} m is wider than the front radius "
                          f"{r_n:.3g} m")
     counts, _ = np.histogram(radial, bins=edges)
     areas = math.pi * (edges[1:] ** 2 - edges[:-1] ** 2)

@@ -8,12 +8,12 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .output import RunDirectory, read_snapshot
+from .run_directory import RunDirectory, read_snapshot
 
 
 def export_vtk(run: str | Path, out: str | Path | None = None) -> Path:
     """Write DIR/vtk/NNNNNN.vtp (every particle field), solids.vtp and run.pvd; return the .pvd."""
-    from .render import _pyvista
+    from ..viz.render import _pyvista
 
     pv = _pyvista()
     directory = RunDirectory(run)

@@ -18,8 +18,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .output import RunDirectory, RunDirectoryError, read_snapshot
-from .slicing import SlicePlane, slab_mask
+from ..analysis.slicing import SlicePlane, slab_mask
+from ..errors import RenderError, RunDirectoryError
+from ..runs.run_directory import RunDirectory, read_snapshot
 
 FIELDS = {
     # name: (label with unit, colour map: dark = high for crystal content as in the paper)
@@ -30,10 +31,6 @@ FIELDS = {
     "height": ("height (m)", "cividis"),
 }
 VIEWS = ("oblique", "top", "side")
-
-
-class RenderError(ValueError):
-    """A render request the run cannot satisfy (missing field, empty slice, no snapshot)."""
 
 
 def default_field(ds: xr.Dataset) -> str:

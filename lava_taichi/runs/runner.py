@@ -18,16 +18,14 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from . import health, parameters
-from .output import RunDirectory, RunDirectoryError, read_snapshot, write_dataset, write_text
-from .scene import Scene, load_script
-from .simulation import Simulation, SimulationError
-from .solids import describe
-from .terrain import terrain_dataset
-
-
-class RunInterrupted(RuntimeError):
-    """SIGINT or SIGTERM stopped the run after a checkpoint was written."""
+from .. import parameters
+from ..errors import RunDirectoryError, RunInterrupted, SimulationError
+from ..setup.scene import Scene, load_script
+from ..setup.solids import describe
+from ..setup.terrain import terrain_dataset
+from ..solver.simulation import Simulation
+from . import health
+from .run_directory import RunDirectory, read_snapshot, write_dataset, write_text
 
 
 def snapshot_times(end_time: float, interval: float) -> list[float]:
@@ -83,7 +81,7 @@ def resume(out: str | Path, progress: bool = True) -> Simulation:
 
 
 def _records(directory: RunDirectory) -> list:
-    from .simulation import StepRecord
+    from ..solver.simulation import StepRecord
 
     path = directory.path / "diagnostics.nc"
     if not path.is_file():
@@ -169,7 +167,7 @@ def _save(simulation: Simulation, directory: RunDirectory) -> None:
 
 def render_every(directory: RunDirectory, every: int, progress: bool) -> None:
     """Render every n-th snapshot with one colour range and camera for all of them."""
-    from .render import frame_for, render_dataset, run_info
+    from ..viz.render import frame_for, render_dataset, run_info
 
     paths = directory.snapshot_paths()[::every]
     datasets = [read_snapshot(p) for p in paths]

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import asdict, fields
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from .parameters import Params
+from ..errors import RunDirectoryError
+from ..parameters import Params
 
 SNAPSHOT_DIGITS = 6
 DIAGNOSTIC_UNITS = {
@@ -24,10 +25,6 @@ DIAGNOSTIC_UNITS = {
     "removed": "1", "removed_below": "1", "pushed_out": "1", "emitted_volume": "m3", "rejected_steps": "1",
     "unconverged": "1", "wall_time": "s",
 }
-
-
-class RunDirectoryError(RuntimeError):
-    """The output folder cannot be used as asked (it holds another run, or a file is unreadable)."""
 
 
 def _replace_atomically(path: Path, write) -> None:
@@ -97,6 +94,3 @@ def read_snapshot(path: str | Path) -> xr.Dataset:
     except (OSError, ValueError) as error:
         raise RunDirectoryError(f"snapshot {path} cannot be read: {error}") from error
 
-
-def record_dict(record) -> dict:
-    return asdict(record)

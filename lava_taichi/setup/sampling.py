@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import capacity
+from .. import capacity
+from ..discretization import bcc_cube_edge
+from ..errors import SceneError
 
 
 def lattice(lower, upper, d: float, kind: str = "bcc") -> np.ndarray:
@@ -24,10 +26,10 @@ def lattice(lower, upper, d: float, kind: str = "bcc") -> np.ndarray:
     if kind == "cubic":
         spacing, offsets = d, [np.zeros(3)]
     elif kind == "bcc":
-        spacing = 0.5 * (2.0 * d**3) ** (1.0 / 3.0)  # layer spacing: half the two-site cube
+        spacing = 0.5 * bcc_cube_edge(d)  # layer spacing: half the two-site cube
         offsets = [np.zeros(3), np.ones(3)]
     else:
-        raise ValueError(f"unknown lattice {kind!r}")
+        raise SceneError(f"unknown lattice {kind!r}")
     extents = (upper - lower) / spacing + 1e-9
     layers = np.prod(np.floor(np.maximum(extents, 0.0)))  # checked before any array exists
     capacity.check(layers / 4.0 if kind == "bcc" else layers, d,
@@ -44,7 +46,7 @@ def lattice(lower, upper, d: float, kind: str = "bcc") -> np.ndarray:
 
 def layer_spacing(d: float, kind: str = "bcc") -> float:
     """Distance between neighbouring lattice layers along an axis."""
-    return d if kind == "cubic" else 0.5 * (2.0 * d**3) ** (1.0 / 3.0)
+    return d if kind == "cubic" else 0.5 * bcc_cube_edge(d)
 
 
 def cylinder(radius: float, height: float, d: float, kind: str = "bcc",

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SceneError
+
 
 @dataclass(frozen=True)
 class Plane:
@@ -18,7 +20,7 @@ class Plane:
         n = np.asarray(self.normal, dtype=float)
         length = np.linalg.norm(n)
         if length == 0:
-            raise ValueError("a plane needs a non-zero normal")
+            raise SceneError("a plane needs a non-zero normal")
         object.__setattr__(self, "normal", tuple(n / length))
 
     def signed_distance(self, x: np.ndarray) -> np.ndarray:
@@ -28,7 +30,7 @@ class Plane:
         """z of the plane above (x, y) (planes that are not vertical)."""
         (px, py, pz), (nx, ny, nz) = self.point, self.normal
         if abs(nz) < 1e-12:
-            raise ValueError("a vertical plane has no height above a point")
+            raise SceneError("a vertical plane has no height above a point")
         return pz - ((np.asarray(x) - px) * nx + (np.asarray(y) - py) * ny) / nz
 
 
@@ -63,7 +65,7 @@ def plane_groups(planes: list[Plane]) -> tuple[list[tuple[int, int]], list[tuple
             if abs(cosine) < 1e-9:
                 pairs.append((a, b))
             elif cosine > -1 + 1e-9:
-                raise ValueError(
+                raise SceneError(
                     f"solid planes {a} and {b} meet at {np.degrees(np.arccos(cosine)):.1f} degrees; "
                     "only perpendicular walls or opposite parallel walls can be combined")
     triples = [(a, b, c) for (a, b) in pairs for c in range(b + 1, len(planes))

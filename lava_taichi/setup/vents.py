@@ -20,7 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import capacity
+from .. import capacity
+from ..discretization import bcc_cube_edge, support_radius
+from ..errors import SceneError
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ def layer_sites(vent: Vent, d: float, parity: int = 0) -> np.ndarray:
     """Sites of one lattice layer on the vent disk, its centre a/4 above the vent surface (the
     local ground where the vent knows its surface, so a vent on a slope follows it); odd layers
     are shifted by half a lattice spacing."""
-    a = (2.0 * d**3) ** (1.0 / 3.0)
+    a = bcc_cube_edge(d)
     capacity.check(math.pi * (vent.radius / a) ** 2, d, f"one layer of a vent of radius "
                    f"{vent.radius:g} m")
     shift = 0.5 * a * (parity % 2)
@@ -62,7 +64,7 @@ def layer_sites(vent: Vent, d: float, parity: int = 0) -> np.ndarray:
     sites = np.stack([u.ravel(), v.ravel()], axis=1)
     sites = sites[np.hypot(sites[:, 0], sites[:, 1]) <= vent.radius]
     if len(sites) == 0:
-        raise ValueError(f"vent_radius = {vent.radius:g} m is smaller than a particle: the vent "
+        raise SceneError(f"vent_radius = {vent.radius:g} m is smaller than a particle: the vent "
                          f"holds no particle at particle_diameter = {d:g} m")
     n = np.asarray(vent.normal, dtype=float)
     n /= np.linalg.norm(n)
@@ -84,9 +86,9 @@ class Emission:
         self.d = d
         self.normal = np.asarray(vent.normal, dtype=float) / np.linalg.norm(vent.normal)
         self.layers = [layer_sites(vent, d, 0), layer_sites(vent, d, 1)]
-        self.spacing = 0.5 * (2.0 * d**3) ** (1.0 / 3.0)  # between layers
+        self.spacing = 0.5 * bcc_cube_edge(d)  # between layers
         # a layer rises from one support radius below the surface to a/4 above it
-        self.rise_time = (2.0 * d + 0.5 * self.spacing) / vent.velocity
+        self.rise_time = (support_radius(d) + 0.5 * self.spacing) / vent.velocity
         self.entered = 0
 
     def layer_volume(self, k: int) -> float:

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from .figures import pyplot, save
+from ..errors import UsageError
+from ..viz.figures import pyplot, save
 
 
 @dataclass(frozen=True)
@@ -28,7 +29,7 @@ class SlicePlane:
     def __post_init__(self):
         n = np.asarray(self.normal, dtype=float)
         if np.linalg.norm(n) == 0 or self.thickness <= 0:
-            raise ValueError("a slice needs a non-zero normal and a positive thickness")
+            raise UsageError("a slice needs a non-zero normal and a positive thickness")
         object.__setattr__(self, "normal", tuple(float(v) for v in n / np.linalg.norm(n)))
         object.__setattr__(self, "point", tuple(float(v) for v in self.point))
 
@@ -92,7 +93,7 @@ def analyse(ds: xr.Dataset, plane: SlicePlane, field: str, threshold: float,
     positions = ds["position"].values
     keep = slab_mask(positions, plane)
     if keep.sum() < 3:
-        raise ValueError(f"the slice {plane} holds {int(keep.sum())} particles: it misses the lava")
+        raise UsageError(f"the slice {plane} holds {int(keep.sum())} particles: it misses the lava")
     section = plane.coordinates(positions[keep])
     carapace = classify(ds, field, threshold)[keep]
     raw = ds[field].values[keep]

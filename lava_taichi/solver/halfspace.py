@@ -22,10 +22,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..discretization import REGULARIZATION
 from .sph_kernel import dw_np, w_np
 
 TABLE_SIZE = 1025
-REGULARIZATION = 0.01  # the 0.01 r^2 of SPEC eq. 8
 _FINE = 40001
 
 
@@ -62,12 +62,6 @@ def tables() -> np.ndarray:
     sigma = np.linspace(-1.0, 1.0, TABLE_SIZE)
     columns = [sigma] + [np.interp(sigma, t, c) for c in (psi, area, g_t, g_n)]
     return np.stack(columns, axis=1)
-
-
-def volume_fraction(s: np.ndarray, r: float) -> np.ndarray:
-    """psi(s): the part of a particle's kernel that lies in the solid (NumPy, for analysis)."""
-    table = tables()
-    return np.interp(np.asarray(s) / r, table[:, 0], table[:, 1])
 
 
 # --- two and three perpendicular planes (box edges and corners) ----------------------------

@@ -20,8 +20,6 @@ import math
 import numpy as np
 import taichi as ti
 
-LAWS = ("constant", "age", "crystal")
-
 
 def costa_viscosity(phi, viscosity, phi_star=0.384, delta=7.24, gamma=5.76, xi=4.63e-4, b=2.5):
     """Paper eq. 11 in NumPy (math.erf), for analysis, plots and tests."""
