@@ -84,7 +84,7 @@ def plot(runs: list[dict], sweep: list[dict], path: Path) -> None:
     axes[2].axhline(0, color="k", lw=0.5)
     axes[2].legend(fontsize=7)
     axes[2].grid(True, alpha=0.3)
-    fig.suptitle("Dam break (SPEC section 6) at t = 2.915 s, 2 CPU cores")
+    fig.suptitle("Dam break (the paper's section 3) at t = 2.915 s, 2 CPU cores")
     save(fig, path)
 
 

@@ -1,4 +1,5 @@
-"""Dam break (SPEC section 6) at several particle sizes: cost against accuracy, and SPLisHSPlasH.
+"""Dam break (the paper's section 3) at several particle sizes: cost against accuracy, and
+SPLisHSPlasH.
 
     python benchmarks/dam_break.py [--diameters 0.1 0.05 0.025] [--repeats 3] [--reference [CAP ...]]
                                    [--set NAME=VALUE] [--ours-set NAME=VALUE] [--output STEM]
@@ -161,7 +162,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--reference", type=float, nargs="*", metavar="MAX_TIME_STEP",
                         help="also run SPLisHSPlasH (pip install pysplishsplash==2.19.0) with "
-                             "these time-step caps (default: 0.005 s as SPEC section 10, and ours)")
+                             "these time-step caps (default: 0.005 s, as it was measured at first, and ours)")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a lava_taichi parameter for every run")
     parser.add_argument("--ours-set", action="append", default=[], metavar="NAME=VALUE",

@@ -7,7 +7,7 @@ Runs ``lava-taichi run SCENE --preset preview`` for every scene (each in its own
 user would; the Colima and St Helens domes are ``real_dem_dome`` on each DEM) and reads the run's
 diagnostics over every step: the fastest speed of the run against the fastest in any snapshot,
 particles removed, centres put back out of a solid per particle-step, steps with the viscosity
-solve at its cap, retried steps. The paper's cost anchor (SPEC section 8): model 1 at d = 0.5 m,
+solve at its cap, retried steps. The paper's cost anchor (its sections 4.1 and 5): model 1 at d = 0.5 m,
 up to ~1e6 particles (growing from none: ~5e5 on average), 2000 s at dt <= 0.01 s (2e5 steps)
 in under 10 h on 18 Xeon cores, i.e. ~6.5 core-microseconds per particle-step; ours is reported
 the same way, on this machine's cores.
@@ -41,7 +41,7 @@ SCENES = {
         f"dem={DEMS / 'mount_st_helens_1980_30m.asc'}", "vent_x=562200", "vent_y=5116400"]),
 }
 DOMES = {"model3_crystal_dome", "real_dem_dome"}
-# paper, SPEC section 8: ~1e6 particles (growing from 0: mean ~5e5), 2000 s / 0.01 s steps,
+# the paper's sections 4.1 and 5: ~1e6 particles (growing from 0: mean ~5e5), 2000 s / 0.01 s steps,
 # under 10 h on 18 cores
 PAPER_CORE_US_PER_PARTICLE_STEP = 10 * 3600 * 18 / (5e5 * 2000 / 0.01) * 1e6
 
@@ -150,7 +150,7 @@ def main() -> None:
         indent=2))
     plot(rows, out / f"{args.output}.png")
     print(table(rows))
-    print(f"\npaper (SPEC §8, model 1, 18 cores): ~{PAPER_CORE_US_PER_PARTICLE_STEP:.1f} "
+    print(f"\npaper (model 1, 18 cores): ~{PAPER_CORE_US_PER_PARTICLE_STEP:.1f} "
           "core-µs per particle-step")
 
 

@@ -2,7 +2,7 @@
 
 Not part of the package: the benchmark starts it in a subprocess, because pysplishsplash must be
 imported with LD_PRELOAD=/lib/x86_64-linux-gnu/libGLdispatch.so.0 set before Python starts
-(SPEC section 10). Usage:
+(its import segfaults on this machine otherwise). Usage:
 
     python benchmarks/splishsplash_reference.py OUT_DIR --particle-diameter 0.05 ...
 

@@ -119,7 +119,7 @@ _DECLARATIONS = [
     _p("max_viscosity", "Pa s", 1e12, "cap on the viscosity of any particle (the boundary value); "
        "particles at the cap are counted in the diagnostics", "material", low=0.0, low_open=True,
        high=1e15),
-    # --- rheology (SPEC section 5) ---------------------------------------------------------------
+    # --- rheology (the paper's section 4, eq. 11-12) ---------------------------------------------
     _p("rheology", "", "constant", "viscosity law: constant (model 1), age: mu* + alpha t "
        "(model 2), crystal: Costa et al. 2009 with crystallization (model 3)", "rheology",
        choices=("constant", "age", "crystal"), kind=str),
@@ -180,7 +180,7 @@ _DECLARATIONS = [
        "end and on interruption)", "run", low=0.0),
     _p("render_every", "", 0, "render every n-th snapshot to DIR/renders/ when the run ends "
        "(0: none)", "run", low=0, kind=int),
-    # --- dam break (SPEC section 6) -----------------------------------------------------------
+    # --- dam break (the paper's section 3) ---------------------------------------------------
     _p("column_height", "m", 1.0, "height of the fluid cylinder", "dam break", low=0.0,
        low_open=True),
     _p("column_diameter", "m", 1.0, "diameter of the fluid cylinder", "dam break", low=0.0,
@@ -189,7 +189,7 @@ _DECLARATIONS = [
        "dam break", low=0.0, low_open=True),
     _p("annulus_width", "m", 0.1, "width of the annuli over which column height is measured",
        "dam break", low=0.0, low_open=True),
-    # --- vents and terrain (SPEC sections 4 and 7) ----------------------------------------------
+    # --- vents and terrain (the paper's sections 2 and 4) ---------------------------------------
     _p("vent_x", "m", 0.0, "x of the vent centre (in the terrain's own coordinates)", "vent"),
     _p("vent_y", "m", 0.0, "y of the vent centre (in the terrain's own coordinates)", "vent"),
     _p("vent_radius", "m", 15.0, "radius of the circular vent", "vent", low=0.0, low_open=True),

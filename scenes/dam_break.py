@@ -1,4 +1,5 @@
-"""Cylindrical dam break (SPEC section 6): a 1 m x 1 m cylinder of lava released on a no-slip floor.
+"""Cylindrical dam break (the paper's section 3, fig. 1): a 1 m x 1 m cylinder of lava released on a
+no-slip floor.
 
 Validation against the axisymmetric viscous gravity current of Huppert (1982) at t = 2.915 s.
 Run it with ``lava-taichi run scenes/dam_break.py`` or ``python scenes/dam_break.py``.

@@ -1,6 +1,6 @@
 """Model 2 of the paper: viscosity growing with the lava's age, mu = mu* + alpha t.
 
-Paper values (SPEC section 7): the flank and vent of model 1; mu* = 1e4 Pa s with
+Paper values (its section 4.2): the flank and vent of model 1; mu* = 1e4 Pa s with
 alpha = 100 Pa to 8000 s, or mu* = 1e5 Pa s with alpha = 10, 100, 500 Pa to 2000 s
 (--set viscosity=1e5 --set viscosity_rate=500 --set end_time=2000). The flow splits into two
 streams; channels and a tube form where the margins stiffen.

@@ -1,6 +1,6 @@
 """Model 3 of the paper: crystallizing lava filling a summit crater of a Hawaiian-type shield.
 
-Paper values (SPEC section 7): vent 5.5 m across in the crater, u_c = 2e-4 m/s
+Paper values (its section 4.3): vent 5.5 m across in the crater, u_c = 2e-4 m/s
 (~4.75e-3 m^3/s), d = 0.25 m, the Costa et al. (2009) law (eq. 11) with crystallization
 (eq. 12, phi0 = 0.6 -> phi_eq = 0.83 over 3 days), mu* = 1e3 Pa s by default (1e2, 1e4, 1e5 with
 --set viscosity=...), up to 36 h (~615 m^3 of lava, most of what the summit crater of 12 m

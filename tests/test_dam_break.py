@@ -1,4 +1,5 @@
-"""The cylindrical dam break of SPEC section 6 against Huppert (1982), through the command line."""
+"""The cylindrical dam break (the paper's section 3) against Huppert (1982), through the command
+line."""
 
 import json
 import subprocess

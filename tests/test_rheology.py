@@ -1,4 +1,4 @@
-"""Rheology (SPEC section 5): Costa et al. (2009) law, crystallization kinetics, age law, and a
+"""Rheology (the paper's section 4.3): Costa et al. (2009) law, crystallization kinetics, age law, and a
 scene paying only for the physics it uses."""
 
 import math

@@ -1,4 +1,4 @@
-"""Cubic spline kernel and the SPH operators of SPEC section 2 on particle lattices."""
+"""Cubic spline kernel and the SPH operators (the paper's eq. 4-5) on particle lattices."""
 
 import numpy as np
 import pytest
@@ -40,7 +40,8 @@ def test_gradient_is_antisymmetric_and_matches_finite_differences(rng):
 
 
 def shear_response(kind, d=0.05):
-    """Weiler operator (SPEC eq. 8) applied to u_x = z^2 on a lattice; the exact Laplacian is 2."""
+    """Weiler operator (the paper's eq. 8) applied to u_x = z^2 on a lattice; the exact Laplacian
+    is 2."""
     r = 2 * d
     offsets = lattice_offsets(d, r, kind)
     q = np.linalg.norm(offsets, axis=1) / r

@@ -4,7 +4,7 @@ Huppert, H. E. (1982), The propagation of two-dimensional and axisymmetric visco
 currents over a rigid horizontal surface, J. Fluid Mech. 121, 43-58. A volume q t^alpha on a
 horizontal no-slip floor spreads as R_N = xi_N (rho g q^3 / (3 mu))^(1/8) t^((3 alpha + 1)/8).
 
-A fixed volume Q (alpha = 0, the dam break of SPEC section 6):
+A fixed volume Q (alpha = 0, the dam break of the paper's section 3):
 
     R_N(t)   = xi_N (rho g Q^3 t / (3 mu))^(1/8),       xi_N = (1024 / (81 pi^3))^(1/8)
     H(R, t)  = xi_N^(2/3) (3 Q mu / (rho g t))^(1/4) Psi(xi / xi_N),
@@ -14,7 +14,7 @@ A constant flux q (alpha = 1, a dome fed by a vent): R_N(t) = 0.715 (rho g q^3 /
 t^(1/2), with xi_N = 0.715 from the similarity equation (Huppert's table 1; integrating it from
 the front inwards gives 0.7150).
 
-Errors as in SPEC section 10: front = largest radial distance of a particle; profile error = RMS
+Errors of the dam break: front = largest radial distance of a particle; profile error = RMS
 over annuli of width ``annulus_width`` inside R_N of (column height - H) / H(0), with column
 height = (particles in the annulus x d^3) / annulus area.
 """

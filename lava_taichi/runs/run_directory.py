@@ -1,4 +1,4 @@
-"""A run directory: params.json, snapshots/NNNNNN.nc, diagnostics.nc (SPEC issue 2's format).
+"""A run directory: params.json, snapshots/NNNNNN.nc, diagnostics.nc, checkpoint.nc, run.json.
 
 Every file is written to a temporary name in its final folder and renamed into place, so a crash
 never leaves a half-written file, and nothing already written is overwritten by a new run.

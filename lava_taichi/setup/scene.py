@@ -123,7 +123,7 @@ def vent_scene(name: str, params: Params, terrain: Heightfield | None = None,
                  vents=[vent], domain=domain)
 
 
-# The flank and vent of the paper's models 1 and 2 (SPEC section 7): 8 km x 8 km, a vent of
+# The flank and vent of the paper's models 1 and 2 (its sections 4.1-4.2): 8 km x 8 km, a vent of
 # radius 15 m with u_c = 0.1 m/s (~71 m^3/s), particles of 0.5 m, dt <= 0.01 s; and the preview
 # both scenes share (coarse particles, 4 minutes of eruption).
 FLANK_PARAMETERS = {

@@ -1,4 +1,4 @@
-"""Vent emitter (SPEC section 4): lava enters through a disk at a prescribed velocity.
+"""Vent emitter (the paper's section 2): lava enters through a disk at a prescribed velocity.
 
 On the vent the velocity is prescribed, u = u_c n (n the vent's unit normal, upward), so the
 volume flux is u_c times the vent area. Below the vent lies a conduit one support radius deep:

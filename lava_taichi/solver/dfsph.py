@@ -6,7 +6,7 @@ With m the particle mass, rho0 the rest density and psi, grad psi the solid term
     S_i    = |m sum_j grad W_ij + rho0 grad psi_i|^2 + sum_j |m grad W_ij|^2,   beta_i = 1/S_i
     rate_i = m sum_j (v_i - v_j) . grad W_ij + rho0 v_i . grad psi_i     (= D rho_i / Dt)
 
-Both solvers are Jacobi-style iterations on P_i = p_i / rho_i^2 (SPEC eq. 6); a correction P
+Both solvers are Jacobi-style iterations on P_i = p_i / rho_i^2 (the paper's eq. 6); a correction P
 changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad psi_i)  (eq. 7).
 
 * divergence-free solver: drives rate_i -> 0 until mean(max(rate, 0)) dt / rho0 is below

@@ -4,7 +4,7 @@ Each step the particles are sorted by the hash bucket of their cell (counting so
 prefix sum, scatter), the particle state is reordered in that order so neighbours lie close in
 memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous, in Morton order), and every
 particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and reused by every pass
-of the step (SPEC section 11: lists are 4-6x faster than searching cells in each pass), with the
+of the step (lists measured 4-6x faster than searching cells in each pass), with the
 kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij
 without a square root. The grid is hashed (Teschner et al. 2003), so it needs no domain bounds
 and costs memory in proportion to the particle count, not to the terrain's extent. Within a

@@ -1,4 +1,4 @@
-"""Lava rheology (SPEC section 5): the three viscosity laws of the paper, age and crystallization.
+"""Lava rheology (the paper's section 4): its three viscosity laws, age and crystallization.
 
 * ``constant`` (model 1):  mu = mu*
 * ``age``      (model 2):  mu = mu* + alpha t, t the particle's age (time since it entered)

@@ -1,4 +1,4 @@
-"""Cubic spline kernel of SPEC section 2 (paper eq. 4) with compact support radius r.
+"""Cubic spline kernel (the paper's eq. 4) with compact support radius r.
 
     W(x) = 8/(pi r^3) * { 6(q^3 - q^2) + 1   for q <= 1/2
                           2 (1 - q)^3        for 1/2 < q <= 1,     q = |x| / r

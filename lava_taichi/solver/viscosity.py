@@ -1,4 +1,4 @@
-"""Implicit variable viscosity (Weiler et al. 2018; SPEC section 3, eq. 8), solved matrix-free.
+"""Implicit variable viscosity (Weiler et al. 2018; the paper's eq. 7-8), solved matrix-free.
 
 Backward Euler for the viscous acceleration gives the linear system A v = b for the new
 velocities, b the velocities after gravity and the pressure warm start:
