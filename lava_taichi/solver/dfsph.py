@@ -56,7 +56,7 @@ class DFSPH:
         self.beta = ti.field(float, capacity)
         self.pressure = ti.field(float, capacity)
         self.increment = ti.field(float, capacity)
-        state.register("pressure", self.pressure)
+        state.register("pressure", self.pressure, backup=True)
         self.error_sum = ti.field(ti.f64, ())
         self.excess_sum = ti.field(ti.f64, ())
         self.excess_max = ti.field(ti.f64, ())

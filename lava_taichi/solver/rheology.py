@@ -71,13 +71,14 @@ class Rheology:
         self.fields = {}
         if self.law in ("age", "crystal"):
             self.age = ti.field(float, state.capacity)
-            state.register("age", self.age)
+            state.register("age", self.age, snapshot="age", attrs=(("units", "s"),))
             self.fields["age"] = self.age
         if self.law == "age":
             self.rate = params.viscosity_rate
         if self.law == "crystal":
             self.phi = ti.field(float, state.capacity)
-            state.register("crystal_fraction", self.phi)
+            state.register("crystal_fraction", self.phi, snapshot="crystal_fraction",
+                           attrs=(("units", "1"), ("long_name", "crystal volume fraction")))
             self.fields["crystal_fraction"] = self.phi
             self.phi_initial = params.crystal_fraction_initial
             self.phi_equilibrium = params.crystal_fraction_equilibrium

@@ -115,7 +115,7 @@ class Simulation:
                                                p.particle_diameter, p.density, p.boundary_viscosity)
         self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure_solver.m, scene.domain)
         self.rheology = Rheology(self.state, p)
-        self.backup = StepBackup(self.state, self.pressure_solver)
+        self.backup = StepBackup(self.state)
         self._dt_cap = math.inf
         self.ground_level = scene.ground_level()
         self.source_speed = scene.source_speed()
@@ -151,7 +151,7 @@ class Simulation:
         return ds
 
     def restore(self, ds: xr.Dataset) -> None:
-        self.state.load({name: ds[name].values for name in self.state.registered},
+        self.state.load({name: ds[name].values for name in self.state.carried},
                         int(ds.attrs["next_id"]))
         self.time = float(ds.attrs["time"])
         self.steps = int(ds.attrs["steps"])
@@ -355,20 +355,12 @@ class Simulation:
         snapshot format)."""
         s = self.state
         keep = ~self.in_conduit() & self._in_domain()
-        data = {
-            "position": (("particle", "axis"), s.to_numpy(s.x)[keep], {"units": "m"}),
-            "velocity": (("particle", "axis"), s.to_numpy(s.v)[keep], {"units": "m s-1"}),
-            "density": ("particle", s.to_numpy(s.rho)[keep], {"units": "kg m-3"}),
-            "viscosity": ("particle", s.to_numpy(s.mu)[keep], {"units": "Pa s"}),
-            "id": ("particle", s.to_numpy(s.id)[keep]),
-        }
-        if "age" in self.rheology.fields:
-            data["age"] = ("particle", s.to_numpy(self.rheology.fields["age"])[keep],
-                           {"units": "s"})
-        if "crystal_fraction" in self.rheology.fields:
-            data["crystal_fraction"] = ("particle",
-                                        s.to_numpy(self.rheology.fields["crystal_fraction"])[keep],
-                                        {"units": "1", "long_name": "crystal volume fraction"})
+        data = {}
+        for entry in s.registered.values():  # the fields registered for snapshots, in order
+            if entry.snapshot:
+                values = s.to_numpy(entry.field)[keep]
+                dims = ("particle", "axis") if values.ndim == 2 else ("particle",)
+                data[entry.snapshot] = (dims, values, dict(entry.attrs))
         ds = xr.Dataset(data, coords={"axis": ["x", "y", "z"]})
         ds["time"] = xr.DataArray(self.time, attrs={"units": "s"})
         ds.attrs.update(scene=self.scene.name, particle_diameter=self.params.particle_diameter,

@@ -1,17 +1,30 @@
 """Particle state in Taichi fields: preallocated to a capacity, with an active count.
 
 Static per-particle data (id) and dynamic state (position, velocity, density, viscosity) live
-here; solvers and rheology models register the extra per-particle fields they own (warm starts,
-age, crystal fraction) under a name, so that reordering by cell permutes them together and a
-checkpoint saves them all. Nothing here copies to NumPy except ``to_numpy``, ``save`` and
-``load``, used at snapshot and checkpoint times.
+here; solvers and rheology models register the extra per-particle fields they own (the pressure
+warm start, age, crystal fraction). The registry says of each field what follows it: reordering
+by cell and checkpoints (state that carries over between steps), the snapshot variable it
+becomes (with its units), and the step backup that a retried step restores. Nothing here copies
+to NumPy except ``to_numpy``, ``save`` and ``load``, used at snapshot and checkpoint times.
 """
 
+from dataclasses import dataclass
 
 import numpy as np
 import taichi as ti
 
 from ..errors import SimulationError
+
+
+@dataclass(frozen=True)
+class Registered:
+    """A per-particle field and what follows it."""
+
+    field: object
+    carried: bool = True            # reordered with the particles and checkpointed
+    snapshot: str | None = None     # its variable in snapshots (None: not exported)
+    attrs: tuple = ()               # (key, value) attributes of that variable (units, long_name)
+    backup: bool = False            # restored when a step is retried with a smaller dt
 
 
 @ti.data_oriented
@@ -27,10 +40,15 @@ class ParticleState:
         self.mu = ti.field(float, capacity)
         self.id = ti.field(ti.i32, capacity)
         self.alive = ti.field(ti.i32, capacity)  # 0 once a particle left the domain
-        self.registered: dict = {}
+        self.registered: dict[str, Registered] = {}
         self._scratch: dict = {}
-        for name in ("x", "v", "mu", "id", "alive"):
-            self.register(name, getattr(self, name))
+        self.register("x", self.x, snapshot="position", attrs=(("units", "m"),))
+        self.register("v", self.v, snapshot="velocity", attrs=(("units", "m s-1"),), backup=True)
+        self.register("rho", self.rho, carried=False, snapshot="density",
+                      attrs=(("units", "kg m-3"),))  # recomputed every step
+        self.register("mu", self.mu, snapshot="viscosity", attrs=(("units", "Pa s"),))
+        self.register("id", self.id, snapshot="id")
+        self.register("alive", self.alive)
         if inflow:  # lava rising in a vent's conduit moves at a prescribed velocity until released
             self.hold_until = ti.field(float, capacity)
             self.hold_velocity = ti.Vector.field(3, float, capacity)
@@ -55,20 +73,24 @@ class ParticleState:
             self.held[i] = 1
             self.v[i] = ti.Vector([vx, vy, vz])
 
-    def register(self, name: str, f) -> None:
-        """Have ``f`` (a per-particle field) reordered with the particles and checkpointed."""
-        self.registered[name] = f
+    def register(self, name: str, f, **what) -> None:
+        """Register ``f`` (a per-particle field); ``what`` as in ``Registered``."""
+        self.registered[name] = Registered(f, **what)
         key = (f.dtype, getattr(f, "n", 1))
         if key not in self._scratch:
-            self._scratch[key] = (ti.Vector.field(f.n, f.dtype, self.capacity)
-                                  if hasattr(f, "n") else ti.field(f.dtype, self.capacity))
+            self._scratch[key] = twin(f, self.capacity)
+
+    @property
+    def carried(self) -> dict:
+        """The fields that carry over between steps: name -> field."""
+        return {name: r.field for name, r in self.registered.items() if r.carried}
 
     def permute(self, order) -> None:
-        """Reorder every registered field so that new index k holds old particle order[k]."""
-        for f in self.registered.values():
+        """Reorder every carried field so that new index k holds old particle order[k]."""
+        for f in self.carried.values():
             scratch = self._scratch[(f.dtype, getattr(f, "n", 1))]
             _gather(f, scratch, order, self.n)
-            _copy(scratch, f, self.n)
+            copy(scratch, f, self.n)
 
     def add(self, positions: np.ndarray, velocities: np.ndarray, viscosity: float) -> slice:
         """Append particles (fresh ids); returns the index range they occupy."""
@@ -94,15 +116,15 @@ class ParticleState:
         return f.to_numpy()[: self.n]
 
     def save(self) -> dict[str, np.ndarray]:
-        """Every registered field's active part (a checkpoint)."""
-        return {name: self.to_numpy(f) for name, f in self.registered.items()}
+        """Every carried field's active part (a checkpoint)."""
+        return {name: self.to_numpy(f) for name, f in self.carried.items()}
 
     def load(self, arrays: dict[str, np.ndarray], next_id: int) -> None:
         """Restore registered fields saved by ``save`` (into a state of at least that size)."""
         n = len(arrays["x"])
         if n > self.capacity:
             raise SimulationError(f"a checkpoint of {n} particles does not fit capacity {self.capacity}")
-        for name, f in self.registered.items():
+        for name, f in self.carried.items():
             full = f.to_numpy()
             full[:n] = arrays[name]
             f.from_numpy(full)
@@ -116,8 +138,13 @@ def _gather(src: ti.template(), dst: ti.template(), order: ti.template(), n: ti.
         dst[k] = src[order[k]]
 
 
+def twin(f, capacity: int):
+    """A new field of ``f``'s type and shape."""
+    return ti.Vector.field(f.n, f.dtype, capacity) if hasattr(f, "n") else ti.field(f.dtype, capacity)
+
+
 @ti.kernel
-def _copy(src: ti.template(), dst: ti.template(), n: ti.i32):
+def copy(src: ti.template(), dst: ti.template(), n: ti.i32):
     for k in range(n):
         dst[k] = src[k]
 
@@ -147,29 +174,18 @@ def _fill_int(f: ti.template(), value: ti.i32, start: ti.i32, count: ti.i32):
         f[start + k] = value
 
 
-@ti.data_oriented
 class StepBackup:
-    """Velocities and the pressure warm start at the start of a step, to retry it with a
-    smaller dt."""
+    """The fields registered with ``backup`` (velocities, the pressure warm start) at the start of
+    a step, to retry it with a smaller dt."""
 
-    def __init__(self, state, pressure):
-        self.state = state
-        self.pressure = pressure.pressure
-        self.v = ti.Vector.field(3, float, state.capacity)
-        self.p = ti.field(float, state.capacity)
-
-    @ti.kernel
-    def _copy(self, n: ti.i32, forward: ti.i32):
-        for i in range(n):
-            if forward:
-                self.v[i] = self.state.v[i]
-                self.p[i] = self.pressure[i]
-            else:
-                self.state.v[i] = self.v[i]
-                self.pressure[i] = self.p[i]
+    def __init__(self, state):
+        self.pairs = [(r.field, twin(r.field, state.capacity))
+                      for r in state.registered.values() if r.backup]
 
     def save(self, n: int) -> None:
-        self._copy(n, 1)
+        for field, saved in self.pairs:
+            copy(field, saved, n)
 
     def restore(self, n: int) -> None:
-        self._copy(n, 0)
+        for field, saved in self.pairs:
+            copy(saved, field, n)
