@@ -24,12 +24,14 @@ def stiff_block(viscosity=1e8, d=0.5, **overrides):
     return Scene("stiff block", params, x, planes=[floor()])
 
 
-def test_the_viscosity_solve_returns_velocities_to_the_stated_accuracy_in_m_per_s():
+@pytest.mark.parametrize("tolerance", [1e-2, 1e-4])
+def test_the_viscosity_solve_returns_velocities_to_the_stated_accuracy_in_m_per_s(tolerance):
     """A manufactured answer: b = A v_true for a smooth v_true on a stiff block on a no-slip
     floor (mu dt / (rho d^2) = 8e6); the solve, started from rest, must return v_true within
     the tolerance times its RMS speed (the estimate it stops on, the change over the last
     eight iterations, measured 0.1-1.7 times the true error: README)."""
-    simulation = Simulation(stiff_block())
+    simulation = Simulation(stiff_block(viscosity_tolerance=tolerance,
+                                        max_viscosity_iterations=1000))
     simulation.step()  # neighbour lists, densities and couplings for this configuration
     viscosity, state, n, dt = simulation.viscosity_solver, simulation.state, simulation.state.n, 50.0
     x = state.to_numpy(state.x)
@@ -37,20 +39,14 @@ def test_the_viscosity_solve_returns_velocities_to_the_stated_accuracy_in_m_per_
                               0.1 * x[:, 0] * x[:, 1]], axis=1)
     b = viscosity.operator(n, dt, v_true)
     assert np.sqrt((b**2).sum(1).mean()) > 1e4 * np.sqrt((v_true**2).sum(1).mean())  # stiff
-
-    def solve(tolerance):
-        padded = lambda a: np.pad(a, ((0, state.capacity - n), (0, 0)))  # noqa: E731
-        state.v.from_numpy(padded(np.zeros_like(b)))
-        viscosity.remember_start(n)  # first guess: rest
-        state.v.from_numpy(padded(b))
-        iterations, converged = viscosity.solve(n, dt, tolerance, 1000)
-        error = state.to_numpy(state.v) - v_true
-        return iterations, converged, np.sqrt((error**2).sum(1).mean() / (v_true**2).sum(1).mean())
-
-    for tolerance in (1e-2, 1e-4):
-        iterations, converged, error = solve(tolerance)
-        assert converged and iterations > 8
-        assert error <= 2 * tolerance
+    padded = lambda a: np.pad(a, ((0, state.capacity - n), (0, 0)))  # noqa: E731
+    state.v.from_numpy(padded(np.zeros_like(b)))
+    viscosity.remember_start(n)  # first guess: rest
+    state.v.from_numpy(padded(b))
+    iterations, converged = viscosity.solve(n, dt)
+    error = state.to_numpy(state.v) - v_true
+    assert converged and iterations > 8
+    assert np.sqrt((error**2).sum(1).mean() / (v_true**2).sum(1).mean()) <= 2 * tolerance
 
 
 def test_a_dome_at_1e10_pa_s_with_50_s_steps_keeps_still_and_out_of_the_floor():

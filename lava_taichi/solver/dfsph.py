@@ -27,6 +27,7 @@ so Python reads one flag per chunk instead of an error per iteration.
 
 
 import math
+from dataclasses import dataclass, fields
 
 import taichi as ti
 
@@ -41,15 +42,32 @@ DEFICIENT_NEIGHBOURS = 20
 FULL_SUPPORT_NEIGHBOURS = 4.0 / 3.0 * math.pi * 2.0**3
 
 
+@dataclass(frozen=True)
+class PressureConfig:
+    """What the pressure solvers need of a run's parameters, fixed for the run."""
+
+    particle_diameter: float
+    density: float
+    density_tolerance: float
+    divergence_tolerance: float
+    max_density_iterations: int
+    max_divergence_iterations: int
+
+    @classmethod
+    def from_params(cls, params) -> "PressureConfig":
+        return cls(**{f.name: params[f.name] for f in fields(cls)})
+
+
 @ti.data_oriented
 class DFSPH:
-    def __init__(self, state, grid, boundary, particle_diameter: float, density: float):
+    def __init__(self, state, grid, boundary, config: PressureConfig):
         self.state = state
         self.grid = grid
         self.boundary = boundary
-        self.r = support_radius(particle_diameter)
-        self.rho0 = density
-        self.m = particle_mass(density, particle_diameter)
+        self.config = config
+        self.r = support_radius(config.particle_diameter)
+        self.rho0 = config.density
+        self.m = particle_mass(config.density, config.particle_diameter)
         self.self_density = self.m * 8.0 / (math.pi * self.r**3)
         self.beta_floor = 1e-12 * (self.m / self.r**4) ** 2
         capacity = state.capacity
@@ -162,11 +180,15 @@ class DFSPH:
             if self.active[None]:
                 self.iterations[None] += 1
 
-    def solve_divergence(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
-        """Call right after ``compute_density_and_factor``, which measured the divergence."""
-        if float(self.error_sum[None]) * dt <= tolerance * self.rho0 * max(n, 1):
-            return 0
-        return self._iterate(self._divergence_chunk, n, dt, tolerance, max_iterations)
+    def solve_divergence(self, n: int, dt: float) -> tuple[int, bool]:
+        """Call right after ``compute_density_and_factor``, which measured the divergence; return
+        the iterations and whether they stayed under their cap."""
+        c = self.config
+        if float(self.error_sum[None]) * dt <= c.divergence_tolerance * self.rho0 * max(n, 1):
+            return 0, True
+        iterations = self._iterate(self._divergence_chunk, n, dt, c.divergence_tolerance,
+                                   c.max_divergence_iterations)
+        return iterations, iterations < c.max_divergence_iterations
 
     # --- constant-density solver ------------------------------------------------------------
     @ti.kernel
@@ -195,9 +217,13 @@ class DFSPH:
         iterations."""
         self._warm_start(n, dt)
 
-    def solve_density(self, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
-        """Iterate the constant-density solve (after ``warm_start_density``)."""
-        return self._iterate(self._density_chunk, n, dt, tolerance, max_iterations)
+    def solve_density(self, n: int, dt: float) -> tuple[int, bool]:
+        """Iterate the constant-density solve (after ``warm_start_density``); return the
+        iterations and whether the mean density error met its tolerance."""
+        c = self.config
+        iterations = self._iterate(self._density_chunk, n, dt, c.density_tolerance,
+                                   c.max_density_iterations)
+        return iterations, self.remaining_error(n) <= c.density_tolerance
 
     def _iterate(self, chunk, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
         self.active[None] = 1

@@ -38,13 +38,13 @@ from ..setup import sampling
 from ..setup.scene import Scene
 from ..setup.vents import Emission
 from .boundary import Boundary
-from .dfsph import DFSPH
+from .dfsph import DFSPH, PressureConfig
 from .motion import Motion
 from .neighbours import NeighbourGrid
 from .profiling import PhaseTimer
 from .rheology import Rheology
 from .state import ParticleState, StepBackup
-from .viscosity import ImplicitViscosity
+from .viscosity import ImplicitViscosity, ViscosityConfig
 
 # Steps between reorderings of the particle state by cell (memory locality: 1.7x at 5e4 particles).
 REORDER_INTERVAL = 16
@@ -108,11 +108,12 @@ class Simulation:
         contact = CONTACT_LAYERS * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
         self.boundary = Boundary(scene.planes, self.state, self.support_radius, contact,
                                  scene.terrain, scene.vents)
-        self.pressure_solver = DFSPH(self.state, self.grid, self.boundary, p.particle_diameter, p.density)
+        self.pressure_solver = DFSPH(self.state, self.grid, self.boundary,
+                                     PressureConfig.from_params(p))
         self.viscosity_solver = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
             self.viscosity_solver = ImplicitViscosity(self.state, self.grid, self.boundary,
-                                               p.particle_diameter, p.density, p.boundary_viscosity)
+                                                      ViscosityConfig.from_params(p))
         self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure_solver.m, scene.domain)
         self.rheology = Rheology(self.state, p)
         self.backup = StepBackup(self.state)
@@ -299,11 +300,8 @@ class Simulation:
     def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
         """The solves of one step; the last value tells whether every solver met its tolerance
         within its cap."""
-        p = self.params
         with self.timer("divergence solve"):
-            div_it = self.pressure_solver.solve_divergence(n, dt, p.divergence_tolerance,
-                                                    p.max_divergence_iterations)
-        converged = div_it < p.max_divergence_iterations
+            div_it, converged = self.pressure_solver.solve_divergence(n, dt)
         if self.viscosity_solver is not None:
             self.viscosity_solver.remember_start(n)
         with self.timer("density solve"):
@@ -312,14 +310,11 @@ class Simulation:
         visc_it = 0
         if self.viscosity_solver is not None:
             with self.timer("viscosity solve"):
-                visc_it, visc_ok = self.viscosity_solver.solve(n, dt, p.viscosity_tolerance,
-                                                        p.max_viscosity_iterations)
+                visc_it, visc_ok = self.viscosity_solver.solve(n, dt)
                 converged &= visc_ok
         with self.timer("density solve"):
-            dens_it = self.pressure_solver.solve_density(n, dt, p.density_tolerance,
-                                                  p.max_density_iterations)
-        converged &= self.pressure_solver.remaining_error(n) <= p.density_tolerance
-        return div_it, visc_it, dens_it, bool(converged)
+            dens_it, dens_ok = self.pressure_solver.solve_density(n, dt)
+        return div_it, visc_it, dens_it, bool(converged and dens_ok)
 
     def run(self, until: float, on_step=None) -> None:
         """Step until ``time == until`` exactly (the last steps are shortened to land on it)."""

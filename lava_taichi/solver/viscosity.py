@@ -42,6 +42,8 @@ one reduction phase per iteration) and its scalars stay on the device.
 """
 
 
+from dataclasses import dataclass, fields
+
 import numpy as np
 import taichi as ti
 
@@ -57,16 +59,32 @@ GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE, STIFFNESS = range(9)
 SCALARS = 9
 
 
+@dataclass(frozen=True)
+class ViscosityConfig:
+    """What the viscosity solve needs of a run's parameters, fixed for the run."""
+
+    particle_diameter: float
+    density: float
+    boundary_viscosity: float
+    viscosity_tolerance: float
+    max_viscosity_iterations: int
+
+    @classmethod
+    def from_params(cls, params) -> "ViscosityConfig":
+        return cls(**{f.name: params[f.name] for f in fields(cls)})
+
+
 @ti.data_oriented
 class ImplicitViscosity:
-    def __init__(self, state, grid, boundary, particle_diameter: float, density: float,
-                 boundary_viscosity: float):
+    def __init__(self, state, grid, boundary, config: ViscosityConfig):
         self.state = state
         self.grid = grid
         self.boundary = boundary
+        self.config = config
+        particle_diameter = config.particle_diameter
         self.r = support_radius(particle_diameter)
-        self.m = particle_mass(density, particle_diameter)
-        self.boundary_viscosity = boundary_viscosity
+        self.m = particle_mass(config.density, particle_diameter)
+        self.boundary_viscosity = config.boundary_viscosity
         capacity = state.capacity
         vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731
         self.solution, self.residual, self.z, self.w, self.p, self.q = (vec() for _ in range(6))
@@ -228,9 +246,11 @@ class ImplicitViscosity:
         for i in range(n):
             self.state.v[i] = self.solution[i]
 
-    def solve(self, n: int, dt: float, tolerance: float, max_iterations: int) -> tuple[int, bool]:
+    def solve(self, n: int, dt: float) -> tuple[int, bool]:
         """Replace the velocities v by the solution of A v_new = v; return the CG iterations
-        and whether the error estimate met the tolerance within ``max_iterations``."""
+        and whether the error met the tolerance within the iteration cap."""
+        tolerance = self.config.viscosity_tolerance
+        max_iterations = self.config.max_viscosity_iterations
         self.active[None] = 1
         self.iterations[None] = 0
         self.converged[None] = 0
