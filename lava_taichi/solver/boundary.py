@@ -16,9 +16,9 @@ particle with few neighbours (the toe of a thin current, the rim of a vent) has 
 density to feel the solid's volume, sinks, and its centre ends inside. So before particles
 move, the velocity towards each solid is limited so that no centre comes closer than
 ``contact_distance`` (a quarter of a lattice layer: simulation.py) or, already closer, moves no
-further in: the kinematic no-penetration condition
-imposed on the predicted position, as the direct forcing of Ihmsen et al. (2010, "Boundary
-handling and adaptive time-stepping for PCISPH"). A centre that still ends inside (a terrain's
+further in: the kinematic no-penetration condition imposed on the predicted position, as the
+direct forcing of Ihmsen et al. (2010, "Boundary handling and adaptive time-stepping for
+PCISPH"). A centre that still ends inside (a terrain's
 curvature between tangent planes, the uphill rim of a vent on a slope) is put back on the
 surface and, if deeper than 1e-3 of the contact distance (round-off of a particle resting on
 the surface), counted in ``pushed_out``.

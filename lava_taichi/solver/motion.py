@@ -1,6 +1,7 @@
 """Explicit parts of the step: gravity, the inflow of vents, advection (eq. 9), keeping
-particles out of solids (boundary.py: the approach limit, then push-out), marking those that left the domain, and the per-step reductions (max
-speed, kinetic energy, the first non-finite particle)."""
+particles out of solids (boundary.py: the approach limit, then push-out), marking those that
+left the domain, and the per-step reductions (max speed, kinetic energy, the first non-finite
+particle, and before particles move the fastest one, for the blow-up guard)."""
 
 import math
 
