@@ -29,10 +29,8 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
   |r| says nothing there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured on the Colima
   dome: |r| RMS 781 m/s for an error of 3e-5 m/s). Two measures of the error, and the solve
   stops on either:
-  - a bound: with s the largest eigenvalue of dt times a particle's viscous diagonal block
-    (bounded by its trace), A >= I and A >= D / (1 + s) give |e|^2 <= r.A^-1 r <= (1 + s) r.D^-1 r,
-    which the CG has at hand (gamma). Tight for a weakly coupled system (a runny flow at a small
-    dt: one or two iterations), useless for a stiff one (s ~ 1e7);
+  - a bound: A >= I, so |e| <= |r|. Tight for a weakly coupled system (a runny flow at a small
+    dt: one or two iterations), useless for a stiff one;
   - an estimate: how much the last CHECK_EVERY iterations changed the velocities. Against solves
     converged to round-off on the Colima dome the true RMS error was 0.1-1.7 times it (16-40
     iterations at the default 1 %; tests/test_stiff.py checks a manufactured answer).
@@ -55,7 +53,7 @@ SPEED_FLOOR = 1e-4
 # the error estimate: the change of the solution over this many iterations
 CHECK_EVERY = 8
 # device scalars of the CG iteration
-GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE, STIFFNESS = range(9)
+GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE, RR = range(9)
 SCALARS = 9
 
 
@@ -164,8 +162,6 @@ class ImplicitViscosity:
                 viscous += (c * (ui - self.solution[j]).dot(xij)) * xij
             inverse = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
             self.inverse_diagonal[i] = inverse
-            if not self.state.is_held(i):  # trace >= largest eigenvalue of -dt diagonal >= 0
-                ti.atomic_max(self.scalars[STIFFNESS], -dt * diagonal.trace())
             r = b[i] - (ui - dt * viscous)
             if self.state.is_held(i):
                 r = ti.Vector.zero(float, 3)
@@ -184,7 +180,7 @@ class ImplicitViscosity:
         iterations (and that change is reset). Loops stay outermost (parallel) and test the
         device flag inside."""
         if self.active[None]:
-            for k in ti.static((GAMMA_NEW, DELTA, XX, COUNT, CHANGE)):
+            for k in ti.static((GAMMA_NEW, DELTA, XX, COUNT, CHANGE, RR)):
                 self.scalars[k] = 0.0
         for i in range(n):
             if self.active[None]:
@@ -192,6 +188,7 @@ class ImplicitViscosity:
                 if not self.state.is_held(i):
                     w = self.apply(i, self.z, dt)
                     self.scalars[GAMMA_NEW] += self.residual[i].dot(self.z[i])
+                    self.scalars[RR] += self.residual[i].norm_sqr()
                     self.scalars[DELTA] += w.dot(self.z[i])
                     self.scalars[XX] += self.solution[i].norm_sqr()
                     self.scalars[COUNT] += 1.0
@@ -210,8 +207,7 @@ class ImplicitViscosity:
         for _ in ti.static(range(CHUNK)):
             if self.active[None]:
                 it = self.iterations[None]
-                bounded = (1.0 + self.scalars[STIFFNESS]) * self.scalars[GAMMA_NEW] <= \
-                    tolerance2 * self.scalars[XX]
+                bounded = self.scalars[RR] <= tolerance2 * self.scalars[XX]
                 estimated = it > 0 and it % CHECK_EVERY == 0 and \
                     self.scalars[CHANGE] <= tolerance2 * self.scalars[XX]
                 exact = self.scalars[DELTA] <= 0.0  # r = 0: nothing left to solve
