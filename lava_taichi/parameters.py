@@ -159,7 +159,8 @@ _DECLARATIONS = [
     _p("max_divergence_iterations", "", 100, "iteration cap of the divergence-free solver",
        "solver", low=1, high=10000, kind=int),
     _p("viscosity_tolerance", "", 1e-2, "implicit viscosity: RMS velocity error to reach, as a "
-       "fraction of the lava's RMS speed (estimated by the change over the last 8 iterations)",
+       "fraction of the lava's RMS speed (bounded by the residual, or estimated by the change over "
+       "the last 8 iterations)",
        "solver", low=0.0, high=1.0, low_open=True),
     _p("max_viscosity_iterations", "", 100, "iteration cap of the viscosity solve", "solver",
        low=1, high=10000, kind=int),

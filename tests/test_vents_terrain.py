@@ -77,11 +77,12 @@ def test_no_particle_ends_below_a_rough_terrain():
     assert len(x) > 100
     ground = simulation.scene.terrain.height(x[:, 0], x[:, 1])
     assert (x[:, 2] - ground).min() > -0.2 * 0.5
-    # centres put back on the surface are counted; on this rough 4 m grid about 9 % of the
-    # particle-steps need it (README, "Known limits"), so a regression shows as a jump
+    # centres put back on the surface are counted; with the approach limited to the contact
+    # distance this rough 4 m grid needs it in 3e-4 of the particle-steps (15 of 58 733; 9 %
+    # before), so a regression shows as a jump
     pushed = np.array([r.pushed_out for r in simulation.records])
     assert np.all(np.diff(pushed) >= 0)
-    assert 0 < pushed[-1] < 0.2 * sum(r.particles for r in simulation.records)
+    assert pushed[-1] < 1e-2 * sum(r.particles for r in simulation.records)
 
 
 def test_capacity_grows_without_losing_state():
