@@ -4,7 +4,7 @@
 
 Constant flux q from a vent of radius 4 d: once the current is thin, its front follows the
 axisymmetric similarity solution R_N(t) = 0.715 (rho g q^3 / (3 mu))^(1/8) t^(1/2)
-(``lava_taichi.huppert.front_radius_constant_flux``). Every case has the same dimensionless
+(``lava_taichi.analysis.huppert.front_radius_constant_flux``). Every case has the same dimensionless
 problem: the height scale h0 = (3 mu q / (rho g))^(1/4) spans ``h0_particles`` particles, and
 the run lasts until R_N = 3 h0 (the mean thickness V / (pi R^2) is 0.62 h0, so R >= 3 H from
 t_thin = 6.8 h0^3 / q on). What changes between cases is mu, the particle size and the time

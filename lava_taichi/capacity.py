@@ -3,7 +3,7 @@
 A particle slot costs about BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbours bytes over
 all the Taichi fields of a simulation (state, neighbour lists and their hash table, solid terms,
 both pressure solvers, the viscosity solver, the step backup, the rheology; 1.4 kB with the
-default 64 neighbours, ``tests/test_capacity.py`` holds the estimate to the fields actually
+default 64 neighbours; ``tests/test_parameters.py`` holds the estimate to the fields actually
 allocated). A scene whose particles cannot fit in the memory available now is refused with
 the numbers and the finest particle size that would fit.
 """

@@ -49,10 +49,13 @@ def _parameters(args) -> int:
     return 0
 
 
-def _vector(text: str) -> tuple[float, float, float]:
-    values = tuple(float(v) for v in text.split(","))
-    if len(values) != 3:
-        raise UsageError(f"expected three comma-separated numbers, got {text!r}")
+def _numbers(text: str, option: str, separator: str, count: int, kind=float) -> tuple:
+    try:
+        values = tuple(kind(v) for v in text.split(separator))
+    except ValueError:
+        values = ()
+    if len(values) != count:
+        raise UsageError(f"{option} takes {count} numbers separated by {separator!r}, got {text!r}")
     return values
 
 
@@ -67,7 +70,8 @@ def _slice_plane(args, first_snapshot):
     if args.plane_point or args.plane_normal:
         if not (args.plane_point and args.plane_normal):
             raise UsageError("--plane-point and --plane-normal go together")
-        return SlicePlane(_vector(args.plane_point), _vector(args.plane_normal), thickness)
+        return SlicePlane(_numbers(args.plane_point, "--plane-point", ",", 3),
+                          _numbers(args.plane_normal, "--plane-normal", ",", 3), thickness)
     return default_plane(first_snapshot, thickness, info.get("vent"))
 
 
@@ -75,10 +79,10 @@ def _render(args) -> int:
     from .runs.run_directory import RunDirectory, read_snapshot
     from .viz.render import render_run
 
+    width, height = _numbers(args.size.lower(), "--size", "x", 2, int)
     plane = None
     if args.slice:
         plane = _slice_plane(args, read_snapshot(RunDirectory(args.run).snapshot_paths()[0]))
-    width, height = (int(v) for v in args.size.lower().split("x"))
     result = render_run(args.run, args.out, args.field, args.view, (width, height), plane,
                         movie=not args.no_movie, workers=args.workers, progress=not args.quiet)
     print(f"{len(result['frames'])} frames coloured by {result['field']} "

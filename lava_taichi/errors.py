@@ -23,6 +23,10 @@ class TerrainError(SceneError):
     """A DEM that cannot be read or used (missing file, holes, vent outside)."""
 
 
+class OffMapError(TerrainError):
+    """A point, or the window around it, outside a terrain's extent."""
+
+
 class UsageError(LavaTaichiError, ValueError):
     """Command-line options that do not go together."""
 

@@ -249,10 +249,6 @@ class Params(Mapping):
     def __len__(self) -> int:
         return len(self._values)
 
-    def with_values(self, **changes: Any) -> "Params":
-        """A copy with some values replaced (validated like any other setting)."""
-        return resolve(self._values, changes)
-
     def as_json(self) -> dict:
         """Every value with its unit and meaning, for params.json."""
         return {

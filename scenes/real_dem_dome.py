@@ -11,7 +11,7 @@ simulation work.
 
 from pathlib import Path
 
-from lava_taichi.errors import TerrainError
+from lava_taichi.errors import OffMapError, TerrainError
 from lava_taichi.setup.dem import read_dem
 from lava_taichi.setup.scene import vent_scene
 
@@ -40,12 +40,14 @@ def build(params):
     dem = Path(params.dem)
     if not dem.is_file() and (DEMS / dem).is_file():
         dem = DEMS / dem
+    if not dem.is_file():
+        raise TerrainError(f"dem = {params.dem}: no such file, here or in {DEMS}")
     try:
         terrain = read_dem(dem, window=(params.vent_x, params.vent_y,
                                         params.domain_half_width + 10.0))
-    except TerrainError as error:
-        raise TerrainError(f"the vent (vent_x, vent_y) is not on the DEM {dem.name}: "
-                           f"{error}") from None
+    except OffMapError as error:
+        raise OffMapError(f"the vent (vent_x, vent_y) is not on the DEM {dem.name}: "
+                          f"{error}") from None
     return vent_scene("real_dem_dome", params, terrain=terrain)
 
 

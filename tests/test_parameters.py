@@ -63,6 +63,7 @@ def test_command_line_fails_at_once_naming_the_parameter(tmp_path, setting, name
      r"particle_diameter >= \S+ m"),
     ("vent_on_plane.py", ["particle_diameter=1e-6"],
      r"particle_diameter = 1e-06 m gives about .* particles \(one layer of a vent"),
+    ("real_dem_dome.py", ["dem=no_such_dem.tif"], r"dem = no_such_dem.tif: no such file"),
     ("real_dem_dome.py", ["vent_x=0"],
      r"the vent \(vent_x, vent_y\) is not on the DEM volcan_de_colima_5m_utm13n.tif: "
      r"\(0.0, 2158032.0\) m lies off the map, which covers x 641502.5 \.\. 645997.5 m"),
@@ -97,3 +98,23 @@ def test_the_memory_estimate_matches_the_fields_a_simulation_allocates():
     table = 2 * 4 * simulation.grid.table_capacity / slots  # the hash table's two int32 arrays
     measured = sum(per_particle_bytes(simulation).values()) + table
     assert capacity.slot_bytes(params.max_neighbours) == pytest.approx(measured, rel=0.15)
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["render", "{run}", "--size", "1200"], "--size takes 2 numbers separated by 'x', got '1200'"),
+    (["render", "{run}", "--size", "wide x high"], "--size takes 2 numbers"),
+])
+def test_bad_command_line_options_are_named_in_one_line(tmp_path, capsys, arguments, message):
+    from lava_taichi import cli
+
+    assert cli.main([a.format(run=tmp_path) for a in arguments]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
+
+
+def test_a_folder_without_params_is_not_taken_for_a_run(tmp_path):
+    from lava_taichi.errors import RunDirectoryError
+    from lava_taichi.runs.run_directory import RunDirectory
+
+    with pytest.raises(RunDirectoryError, match="no params.json"):
+        RunDirectory(tmp_path).params()

@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from helpers import scene
 from lava_taichi.parameters import resolve
 from lava_taichi.runs.runner import run
 from lava_taichi.setup import sampling
@@ -102,3 +103,34 @@ def test_a_blow_up_that_retries_do_not_cure_stops_the_run_and_keeps_the_files(mo
                                                                              "000002.nc"]
     health = json.loads((tmp_path / "run.json").read_text())["health"]
     assert health["steps"] == 5 and health["fastest_speed"] < 0.1
+
+
+def test_a_retried_step_is_the_step_at_half_the_dt(monkeypatch):
+    """The retry restores what the failed attempt changed and measures the divergence it starts
+    from again: its result is the fresh step at dt / 2, bit for bit (one thread)."""
+    def fifth_step(inject):
+        simulation = Simulation(scene("dam_break", particle_diameter=0.1, deterministic=True))
+        for _ in range(4):
+            simulation.step()
+        state = simulation.state  # a converging flow, so that the divergence solve has work
+        x = state.to_numpy(state.x)
+        squeeze = -0.5 * (x - x.mean(axis=0)) * [1.0, 1.0, 0.0]
+        state.v.from_numpy(np.pad(state.to_numpy(state.v) + squeeze,
+                                  ((0, state.capacity - len(x)), (0, 0))))
+        natural, _ = simulation.time_step()
+        if inject:
+            _inject(monkeypatch, steps={5}, attempts=1)
+            record = simulation.step()
+        else:
+            record = simulation.step(limit=0.5 * natural)
+        monkeypatch.undo()
+        return record, simulation.state.to_numpy(simulation.state.x)
+
+    fresh, x_fresh = fifth_step(inject=False)
+    retried, x_retried = fifth_step(inject=True)
+    assert retried.rejected_steps == 1 and retried.dt == fresh.dt
+    assert fresh.divergence_iterations > 0
+    assert (retried.divergence_iterations, retried.viscosity_iterations,
+            retried.density_iterations) == (fresh.divergence_iterations,
+                                            fresh.viscosity_iterations, fresh.density_iterations)
+    assert np.array_equal(x_retried, x_fresh)

@@ -71,7 +71,10 @@ class RunDirectory:
         return path
 
     def params(self) -> dict:
-        return json.loads((self.path / "params.json").read_text())
+        path = self.path / "params.json"
+        if not path.is_file():
+            raise RunDirectoryError(f"{self.path} is not a run directory: it has no params.json")
+        return json.loads(path.read_text())
 
 
 def diagnostics_dataset(records) -> xr.Dataset:

@@ -29,7 +29,7 @@ def lattice(lower, upper, d: float, kind: str = "bcc") -> np.ndarray:
         spacing = 0.5 * bcc_cube_edge(d)  # layer spacing: half the two-site cube
         offsets = [np.zeros(3), np.ones(3)]
     else:
-        raise SceneError(f"unknown lattice {kind!r}")
+        raise SceneError(f"particle_lattice = {kind!r}: use bcc or cubic")
     extents = (upper - lower) / spacing + 1e-9
     layers = np.prod(np.floor(np.maximum(extents, 0.0)))  # checked before any array exists
     capacity.check(layers / 4.0 if kind == "bcc" else layers, d,

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import TerrainError
+from ..errors import OffMapError, TerrainError
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,8 @@ class Heightfield:
             raise TerrainError(f"the heightfield has {holes} cells without data (NODATA holes); "
                                "crop a window that avoids them or fill them first")
         if self.dx <= 0 or self.dy <= 0:
-            raise TerrainError("grid spacings dx and dy must be positive")
+            raise TerrainError(f"grid spacings dx and dy must be positive, got {self.dx:g} and "
+                               f"{self.dy:g} m")
         object.__setattr__(self, "z", z)
 
     @property
@@ -70,7 +71,7 @@ class Heightfield:
         """The part of the grid within half_width of (x, y) (a window around a vent)."""
         x_min, x_max, y_min, y_max = self.bounds
         if not (x_min <= x <= x_max and y_min <= y <= y_max):
-            raise TerrainError(f"({x:.1f}, {y:.1f}) m lies off the map, which covers x "
+            raise OffMapError(f"({x:.1f}, {y:.1f}) m lies off the map, which covers x "
                                f"{x_min:.1f} .. {x_max:.1f} m, y {y_min:.1f} .. {y_max:.1f} m")
         ny, nx = self.z.shape
         j0 = max(0, int(np.floor((x - half_width - self.x0) / self.dx)))
@@ -78,7 +79,7 @@ class Heightfield:
         i0 = max(0, int(np.floor((y - half_width - self.y0) / self.dy)))
         i1 = min(ny - 1, int(np.ceil((y + half_width - self.y0) / self.dy)))
         if j1 - j0 < 1 or i1 - i0 < 1:
-            raise TerrainError(f"the window around ({x:g}, {y:g}) m lies outside the terrain "
+            raise OffMapError(f"the window around ({x:g}, {y:g}) m lies outside the terrain "
                                f"{self.bounds}")
         return Heightfield(self.x0 + j0 * self.dx, self.y0 + i0 * self.dy, self.dx, self.dy,
                            self.z[i0:i1 + 1, j0:j1 + 1])

@@ -133,7 +133,7 @@ class Boundary:
 
     @ti.func
     def in_conduit(self, x):
-        """Above a vent's disk, where the ground is open (the conduit of emitter.py)."""
+        """Above a vent's disk, where the ground is open (the conduit of setup/vents.py)."""
         inside = False
         for k in ti.static(range(len(self.vents))):
             vx, vy, radius = ti.static(self.vents[k])

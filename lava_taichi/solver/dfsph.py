@@ -76,6 +76,7 @@ class DFSPH:
         self.increment = ti.field(float, capacity)
         state.register("pressure", self.pressure, backup=True)
         self.error_sum = ti.field(ti.f64, ())
+        self.divergence_sum = ti.field(ti.f64, ())  # before any solve; kept for a retried step
         self.excess_sum = ti.field(ti.f64, ())
         self.excess_max = ti.field(ti.f64, ())
         self.active = ti.field(ti.i32, ())
@@ -113,7 +114,7 @@ class DFSPH:
         x = ti.static(self.state.x)
         self.excess_sum[None] = 0.0
         self.excess_max[None] = 0.0
-        self.error_sum[None] = 0.0
+        self.divergence_sum[None] = 0.0
         for i in range(n):
             xi = x[i]
             vi = self.state.v[i]
@@ -134,7 +135,7 @@ class DFSPH:
             S = grad_sum.norm_sqr() + square_sum
             self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
             if not self.deficient(i) and not self.state.is_held(i):
-                self.error_sum[None] += ti.max(rate, 0.0)  # divergence error before any solve
+                self.divergence_sum[None] += ti.max(rate, 0.0)
             excess = ti.max(rho / self.rho0 - 1.0, 0.0)
             self.excess_sum[None] += excess
             ti.atomic_max(self.excess_max[None], excess)
@@ -181,14 +182,16 @@ class DFSPH:
                 self.iterations[None] += 1
 
     def solve_divergence(self, n: int, dt: float) -> tuple[int, bool]:
-        """Call right after ``compute_density_and_factor``, which measured the divergence; return
-        the iterations and whether they stayed under their cap."""
+        """After ``compute_density_and_factor``, which measured the divergence of the velocities
+        this step starts from (a retry starts from them again); return the iterations and
+        whether the mean divergence error met its tolerance."""
         c = self.config
-        if float(self.error_sum[None]) * dt <= c.divergence_tolerance * self.rho0 * max(n, 1):
+        tolerance_sum = c.divergence_tolerance * self.rho0 * max(n, 1)
+        if float(self.divergence_sum[None]) * dt <= tolerance_sum:
             return 0, True
         iterations = self._iterate(self._divergence_chunk, n, dt, c.divergence_tolerance,
                                    c.max_divergence_iterations)
-        return iterations, iterations < c.max_divergence_iterations
+        return iterations, float(self.error_sum[None]) * dt <= tolerance_sum
 
     # --- constant-density solver ------------------------------------------------------------
     @ti.kernel

@@ -32,17 +32,20 @@ class PhaseTimer:
 
 def per_particle_bytes(simulation) -> dict[str, int]:
     """Bytes each particle slot costs, by component, counting every Taichi field whose first
-    dimension is the particle capacity (state, solvers, neighbour lists, rheology)."""
+    dimension is the particle capacity once, with the first component that holds it (state,
+    solvers, neighbour lists, rheology, the step backup's copies)."""
     capacity = simulation.state.capacity
     components = {"state": simulation.state, "neighbours": simulation.grid,
                   "solids": simulation.boundary, "pressure": simulation.pressure_solver,
-                  "viscosity": simulation.viscosity_solver, "rheology": simulation.rheology}
+                  "viscosity": simulation.viscosity_solver, "rheology": simulation.rheology,
+                  "step backup": simulation.backup}
     sizes = {}
+    seen = set()
     for name, component in components.items():
         total = 0
-        seen = set()
         values = list(vars(component).values()) if component is not None else []
         values += [v for d in values if isinstance(d, dict) for v in d.values()]
+        values += [v for d in values if isinstance(d, list) for v in d]
         values += [v for d in values if isinstance(d, tuple) for v in d]
         for value in values:
             if isinstance(value, ti.Field) and id(value) not in seen and value.shape \

@@ -242,8 +242,8 @@ class Simulation:
         excess_mean = float(self.pressure_solver.excess_sum[None]) / max(n, 1)
         excess_max = float(self.pressure_solver.excess_max[None])
         rejected = 0
+        self.backup.save(n)
         while True:
-            self.backup.save(n)
             div_it, visc_it, dens_it, converged = self._solve(n, dt)
             speed, fastest, top = self.motion.fastest(n)
             bound = self.speed_bound(top)
@@ -259,8 +259,11 @@ class Simulation:
             dt *= 0.5
             rejected += 1
         # after retries that helped, the step grows back from the dt that worked; retries that
-        # did not help (a solver at its cap at any dt) leave the step where it was
-        self._dt_cap = DT_GROWTH * (dt if rejected and cured else natural)
+        # did not help (a solver at its cap at any dt) leave the step where it was, not grown
+        if cured:
+            self._dt_cap = DT_GROWTH * (dt if rejected else natural)
+        else:
+            self._dt_cap = natural
         with self.timer("advection"):
             max_speed, energy, bad, left, below = self.motion.advect(n, dt, self.time)
         self.removed += left

@@ -23,7 +23,7 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
 * the first guess is the velocity at the start of the step, not b: in a creeping flow it is
   within a few per cent of the answer at any dt (the previous step's change, used before, was
   off by the ratio of the time steps whenever dt changed, and sent the Colima dome preview to
-  1 km/s);
+  650 m/s);
 * the solve stops on the velocity error, in m/s, below ``viscosity_tolerance`` times the RMS
   speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The residual
   |r| says nothing there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured on the Colima
@@ -275,8 +275,3 @@ class ImplicitViscosity:
         out = np.zeros((n, 3))
         self._operator(n, dt, np.ascontiguousarray(u, dtype=np.float64), out)
         return out
-
-    def error_estimate(self) -> float:
-        """RMS change of the velocities over the last CHECK_EVERY iterations of the last solve
-        (m/s): the error estimate the solve stopped on."""
-        return (float(self.scalars[CHANGE]) / max(float(self.scalars[COUNT]), 1.0)) ** 0.5
