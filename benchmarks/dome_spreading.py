@@ -148,6 +148,7 @@ def plot(rows: list[dict], path: Path) -> None:
     front_axis.set_ylabel("front radius (m); dotted: Huppert (1982)")
     front_axis.legend(fontsize=7)
     error_axis.axhspan(-10, 10, color="0.9")
+    error_axis.set_ylim(-40, 60)  # before the current is wider than its vent the error is huge
     error_axis.set_xlabel("time / time to R_N = 3 h0")
     error_axis.set_ylabel("front error (%)")
     save(fig, path)
