@@ -45,7 +45,10 @@ def _run(args) -> int:
 
 
 def _parameters(args) -> int:
-    print(parameters.markdown_table())
+    scene = None
+    if args.scene:
+        scene = parameters.resolve(load_script(args.scene).PARAMETERS)
+    print(parameters.markdown_table(scene))
     return 0
 
 
@@ -150,6 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(handler=_run)
     table = commands.add_parser("parameters", help="print every parameter with unit and range")
+    table.add_argument("scene", nargs="?", help="a scene script: its parameters, with its defaults")
     table.set_defaults(handler=_parameters)
 
     render = commands.add_parser("render", help="render a run's snapshots offscreen")

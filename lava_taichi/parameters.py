@@ -3,6 +3,8 @@
 The same declaration drives ``--set NAME=VALUE`` parsing, the validation error, ``params.json`` and
 the README's parameter table (``lava-taichi parameters`` prints it). A scene chooses which
 parameters it uses and may change their defaults; the solver parameters belong to every scene.
+What only one scene has (a dam break's column, a pool's box, a DEM's path) that scene declares
+itself with ``declare`` (``lava-taichi parameters SCENE`` prints a scene's whole table).
 """
 
 from __future__ import annotations
@@ -107,6 +109,13 @@ def _p(name, unit, default, doc, group, **kw) -> Parameter:
     return Parameter(name, unit, default, doc, group, **kw)
 
 
+def declare(name: str, unit: str, default: Any, doc: str, **limits) -> Parameter:
+    """A parameter that only one scene has (its geometry), declared in that scene's
+    ``PARAMETERS`` in place of a default: ``"box_size": declare("box_size", "m", 0.5, ...)``.
+    ``limits``: low, high, low_open, high_open, choices, kind (as ``Parameter``)."""
+    return Parameter(name, unit, default, doc, "scene", **limits)
+
+
 _DECLARATIONS = [
     # --- material ---------------------------------------------------------------------------
     _p("density", "kg m^-3", 2600.0, "rest density of the lava", "material", low=0, low_open=True),
@@ -181,15 +190,6 @@ _DECLARATIONS = [
        "end and on interruption)", "run", low=0.0),
     _p("render_every", "", 0, "render every n-th snapshot to DIR/renders/ when the run ends "
        "(0: none)", "run", low=0, kind=int),
-    # --- dam break (the paper's section 3) ---------------------------------------------------
-    _p("column_height", "m", 1.0, "height of the fluid cylinder", "dam break", low=0.0,
-       low_open=True),
-    _p("column_diameter", "m", 1.0, "diameter of the fluid cylinder", "dam break", low=0.0,
-       low_open=True),
-    _p("profile_time", "s", 2.915, "time at which the profile is compared with Huppert (1982)",
-       "dam break", low=0.0, low_open=True),
-    _p("annulus_width", "m", 0.1, "width of the annuli over which column height is measured",
-       "dam break", low=0.0, low_open=True),
     # --- vents and terrain (the paper's sections 2 and 4) ---------------------------------------
     _p("vent_x", "m", 0.0, "x of the vent centre (in the terrain's own coordinates)", "vent"),
     _p("vent_y", "m", 0.0, "y of the vent centre (in the terrain's own coordinates)", "vent"),
@@ -209,16 +209,6 @@ _DECLARATIONS = [
     _p("terrain_roughness", "", 0.08, "small-scale roughness relative to the relief", "terrain",
        low=0.0, high=1.0),
     _p("terrain_seed", "", 1, "random seed of the synthetic terrain", "terrain", low=0, kind=int),
-    _p("crater_radius", "m", 12.0, "radius of the shield's summit crater", "terrain", low=0.0,
-       low_open=True),
-    _p("crater_depth", "m", 4.0, "depth of the shield's summit crater", "terrain", low=0.0),
-    _p("dem", "", "", "path of a DEM raster: ESRI ASCII grid (.asc), GeoTIFF or netCDF", "terrain",
-       kind=str),
-    # --- test geometries ------------------------------------------------------------------------
-    _p("box_size", "m", 0.5, "inner edge length of the square box holding a resting pool",
-       "test geometries", low=0.0, low_open=True),
-    _p("pool_depth", "m", 0.3, "depth of the resting pool", "test geometries", low=0.0,
-       low_open=True),
 ]
 
 CATALOGUE: Mapping[str, Parameter] = MappingProxyType({p.name: p for p in _DECLARATIONS})
@@ -231,8 +221,9 @@ SOLVER_PARAMETERS: tuple[str, ...] = tuple(
 class Params(Mapping):
     """Resolved, validated parameter values of one run (read-only, attribute access)."""
 
-    def __init__(self, values: Mapping[str, Any]):
+    def __init__(self, values: Mapping[str, Any], declarations: Mapping[str, Parameter]):
         self._values = dict(values)
+        self.declarations = MappingProxyType(dict(declarations))
 
     def __getitem__(self, name: str) -> Any:
         return self._values[name]
@@ -252,7 +243,8 @@ class Params(Mapping):
     def as_json(self) -> dict:
         """Every value with its unit and meaning, for params.json."""
         return {
-            name: {"value": value, "unit": CATALOGUE[name].unit, "doc": CATALOGUE[name].doc}
+            name: {"value": value, "unit": self.declarations[name].unit,
+                   "doc": self.declarations[name].doc}
             for name, value in self._values.items()
         }
 
@@ -260,26 +252,36 @@ class Params(Mapping):
 def resolve(scene_defaults: Mapping[str, Any], overrides: Mapping[str, Any] | None = None) -> Params:
     """Combine the solver parameters, a scene's defaults and user overrides into validated Params.
 
-    ``scene_defaults`` names the scene's own parameters (value ``None`` keeps the catalogue
-    default) and may change solver defaults. ``overrides`` values may be text (from ``--set``)
-    or Python values. An unknown name or a value out of range raises ParameterError.
+    ``scene_defaults`` names the scene's parameters: a catalogue name with its default for this
+    scene (``None`` keeps the catalogue's), or a scene's own parameter as a ``declare(...)``. It
+    may change solver defaults. ``overrides`` values may be text (from ``--set``) or Python
+    values. An unknown name or a value out of range raises ParameterError.
     """
-    names = list(SOLVER_PARAMETERS) + [n for n in scene_defaults if n not in SOLVER_PARAMETERS]
-    for name in names:
-        if name not in CATALOGUE:
+    declarations = {name: CATALOGUE[name] for name in SOLVER_PARAMETERS}
+    defaults: dict[str, Any] = {}
+    for name, value in scene_defaults.items():
+        if isinstance(value, Parameter):
+            if value.name != name:
+                raise ParameterError(f"scene declares {name!r} as {value.name!r}")
+            if name in CATALOGUE:
+                raise ParameterError(f"scene redeclares {name!r}, a parameter of the catalogue")
+            declarations[name], value = value, None
+        elif name not in CATALOGUE:
             raise ParameterError(f"scene declares unknown parameter {name!r}")
+        else:
+            declarations[name] = CATALOGUE[name]
+        defaults[name] = value
     values: dict[str, Any] = {}
-    for name in names:
-        declared = CATALOGUE[name]
-        default = scene_defaults.get(name)
+    for name, declared in declarations.items():
+        default = defaults.get(name)
         values[name] = declared.validate(declared.default if default is None else default)
     for name, value in (overrides or {}).items():
         if name not in values:
             known = ", ".join(sorted(values))
             raise ParameterError(f"unknown parameter {name!r}; this scene takes: {known}")
-        declared = CATALOGUE[name]
+        declared = declarations[name]
         values[name] = declared.parse(value) if isinstance(value, str) else declared.validate(value)
-    return Params(values)
+    return Params(values, declarations)
 
 
 def parse_assignments(items: Iterable[str]) -> dict[str, str]:
@@ -293,10 +295,13 @@ def parse_assignments(items: Iterable[str]) -> dict[str, str]:
     return result
 
 
-def markdown_table() -> str:
-    """The parameter table of the README."""
+def markdown_table(params: Params | None = None) -> str:
+    """The parameter table: the catalogue's (the README's), or every parameter of one scene with
+    that scene's defaults."""
+    declared = list(_DECLARATIONS) if params is None else list(params.declarations.values())
     lines = ["| parameter | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
-    for p in _DECLARATIONS:
-        default = p.default if not isinstance(p.default, float) else _number(p.default)
+    for p in declared:
+        value = p.default if params is None else params[p.name]
+        default = _number(value) if isinstance(value, float) else value
         lines.append(f"| `{p.name}` | {p.unit or '–'} | {default} | {p.allowed()} | {p.doc} |")
     return "\n".join(lines)

@@ -5,6 +5,7 @@ Validation against the axisymmetric viscous gravity current of Huppert (1982) at
 Run it with ``lava-taichi run scenes/dam_break.py`` or ``python scenes/dam_break.py``.
 """
 
+from lava_taichi.parameters import declare
 from lava_taichi.setup import sampling
 from lava_taichi.setup.scene import Scene
 from lava_taichi.setup.solids import floor
@@ -15,10 +16,14 @@ PARAMETERS = {
     "density": 2600.0,
     "end_time": 2.915,
     "snapshot_interval": 0.5,
-    "column_height": None,
-    "column_diameter": None,
-    "profile_time": None,
-    "annulus_width": None,
+    "column_height": declare("column_height", "m", 1.0, "height of the fluid cylinder", low=0.0,
+                             low_open=True),
+    "column_diameter": declare("column_diameter", "m", 1.0, "diameter of the fluid cylinder",
+                               low=0.0, low_open=True),
+    "profile_time": declare("profile_time", "s", 2.915, "time at which the profile is compared "
+                            "with Huppert (1982)", low=0.0, low_open=True),
+    "annulus_width": declare("annulus_width", "m", 0.1, "width of the annuli over which column "
+                             "height is measured", low=0.0, low_open=True),
 }
 
 

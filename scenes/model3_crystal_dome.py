@@ -9,6 +9,7 @@ crystal-rich carapace at high mu*. The preview emits 5x faster with coarser part
 fills the crater in its 12 h (~1020 m^3).
 """
 
+from lava_taichi.parameters import declare
 from lava_taichi.setup.scene import vent_scene
 from lava_taichi.setup.synthetic_volcanoes import shield_volcano
 
@@ -26,8 +27,10 @@ PARAMETERS = {
     "terrain_relief": 400.0,
     "terrain_roughness": 0.02,
     "terrain_seed": 3,
-    "crater_radius": 12.0,
-    "crater_depth": 4.0,
+    "crater_radius": declare("crater_radius", "m", 12.0, "radius of the shield's summit crater",
+                             low=0.0, low_open=True),
+    "crater_depth": declare("crater_depth", "m", 4.0, "depth of the shield's summit crater",
+                            low=0.0),
     "end_time": 36 * 3600.0,
     "snapshot_interval": 3600.0,
     "max_time_step": 50.0,

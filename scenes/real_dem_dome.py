@@ -12,6 +12,7 @@ simulation work.
 from pathlib import Path
 
 from lava_taichi.errors import OffMapError, TerrainError
+from lava_taichi.parameters import declare
 from lava_taichi.setup.dem import read_dem
 from lava_taichi.setup.scene import vent_scene
 
@@ -19,7 +20,9 @@ DEMS = Path(__file__).resolve().parents[1] / "data" / "dem"
 COLIMA = DEMS / "volcan_de_colima_5m_utm13n.tif"
 
 PARAMETERS = {
-    "dem": str(COLIMA),
+    "dem": declare("dem", "", str(COLIMA), "path of a DEM raster: ESRI ASCII grid (.asc), "
+                   "GeoTIFF or netCDF (a name that is not a file here is looked up in data/dem/)",
+                   kind=str),
     "particle_diameter": 0.5,
     "rheology": "crystal",
     "viscosity": 1e4,

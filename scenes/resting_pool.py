@@ -5,11 +5,18 @@ lattice fills it without gaps at the walls; the pool is ``pool_depth`` deep. At 
 (the default) the fastest particle stays under 1 mm/s (tests/test_rest.py, benchmarks/stress.py).
 """
 
+from lava_taichi.parameters import declare
 from lava_taichi.setup import sampling
 from lava_taichi.setup.scene import Scene
 from lava_taichi.setup.solids import box_walls
 
-PARAMETERS = {"box_size": 0.5, "pool_depth": 0.3, "viscosity": 1e6, "end_time": 1.0}
+PARAMETERS = {
+    "box_size": declare("box_size", "m", 0.5, "inner edge length of the square box", low=0.0,
+                        low_open=True),
+    "pool_depth": declare("pool_depth", "m", 0.3, "depth of the pool", low=0.0, low_open=True),
+    "viscosity": 1e6,
+    "end_time": 1.0,
+}
 
 
 def build(params) -> Scene:

@@ -33,8 +33,8 @@ def test_unknown_parameter_lists_the_known_ones():
 
 
 def test_scene_defaults_and_overrides_combine():
-    params = resolve({"column_height": None, "particle_diameter": 0.1}, {"column_height": "2"})
-    assert params.column_height == 2.0 and params.particle_diameter == 0.1
+    params = resolve({"vent_radius": None, "particle_diameter": 0.1}, {"vent_radius": "2"})
+    assert params.vent_radius == 2.0 and params.particle_diameter == 0.1
     assert params.viscosity == CATALOGUE["viscosity"].default
     assert json.loads(json.dumps(params.as_json()))["viscosity"]["unit"] == "Pa s"
 
@@ -118,3 +118,20 @@ def test_a_folder_without_params_is_not_taken_for_a_run(tmp_path):
 
     with pytest.raises(RunDirectoryError, match="no params.json"):
         RunDirectory(tmp_path).params()
+
+
+def test_a_scene_declares_its_own_parameters():
+    from lava_taichi.parameters import declare, markdown_table
+
+    gap = declare("gap", "m", 0.2, "width of the gap", low=0.0, low_open=True)
+    params = resolve({"gap": gap, "viscosity": 1e5}, {"gap": "0.5"})
+    assert params.gap == 0.5 and params.viscosity == 1e5
+    assert params.as_json()["gap"] == {"value": 0.5, "unit": "m", "doc": "width of the gap"}
+    assert "| `gap` | m | 0.5 | (0, inf) m | width of the gap |" in markdown_table(params)
+    assert "gap" not in CATALOGUE and "`gap`" not in markdown_table()
+    with pytest.raises(ParameterError, match=r"gap = 0.0 m is not allowed"):
+        resolve({"gap": gap}, {"gap": 0.0})
+    with pytest.raises(ParameterError, match="redeclares 'viscosity'"):
+        resolve({"viscosity": declare("viscosity", "Pa s", 1.0, "again")})
+    with pytest.raises(ParameterError, match="unknown parameter 'gap'"):
+        resolve({}, {"gap": 0.5})
