@@ -10,7 +10,7 @@ itself with ``declare`` (``lava-taichi parameters SCENE`` prints a scene's whole
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from types import MappingProxyType
 from typing import Any, Iterable, Mapping
 
@@ -247,6 +247,15 @@ class Params(Mapping):
                    "doc": self.declarations[name].doc}
             for name, value in self._values.items()
         }
+
+
+class FromParams:
+    """Base of a frozen dataclass holding the parameters one part of the solver needs, read once
+    from a run's Params by field name: ``Config.from_params(params)``."""
+
+    @classmethod
+    def from_params(cls, params: "Params"):
+        return cls(**{f.name: params[f.name] for f in fields(cls)})
 
 
 def resolve(scene_defaults: Mapping[str, Any], overrides: Mapping[str, Any] | None = None) -> Params:

@@ -27,11 +27,12 @@ so Python reads one flag per chunk instead of an error per iteration.
 
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import taichi as ti
 
 from ..discretization import ITERATIONS_PER_LAUNCH, particle_mass, support_radius
+from ..parameters import FromParams
 from .sph_kernel import W
 
 WARM_START_FACTOR = 0.5  # of the previous pressure (see the module docstring)
@@ -43,7 +44,7 @@ FULL_SUPPORT_NEIGHBOURS = 4.0 / 3.0 * math.pi * 2.0**3
 
 
 @dataclass(frozen=True)
-class PressureConfig:
+class PressureConfig(FromParams):
     """What the pressure solvers need of a run's parameters, fixed for the run."""
 
     particle_diameter: float
@@ -52,10 +53,6 @@ class PressureConfig:
     divergence_tolerance: float
     max_density_iterations: int
     max_divergence_iterations: int
-
-    @classmethod
-    def from_params(cls, params) -> "PressureConfig":
-        return cls(**{f.name: params[f.name] for f in fields(cls)})
 
 
 @ti.data_oriented

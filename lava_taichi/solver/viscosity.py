@@ -40,12 +40,13 @@ one reduction phase per iteration) and its scalars stay on the device.
 """
 
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 import taichi as ti
 
 from ..discretization import ITERATIONS_PER_LAUNCH, REGULARIZATION, particle_mass, support_radius
+from ..parameters import FromParams
 
 CHUNK = ITERATIONS_PER_LAUNCH
 # the solution's speed below which velocities are not resolved: 1e-4 d per step
@@ -58,7 +59,7 @@ SCALARS = 9
 
 
 @dataclass(frozen=True)
-class ViscosityConfig:
+class ViscosityConfig(FromParams):
     """What the viscosity solve needs of a run's parameters, fixed for the run."""
 
     particle_diameter: float
@@ -66,10 +67,6 @@ class ViscosityConfig:
     boundary_viscosity: float
     viscosity_tolerance: float
     max_viscosity_iterations: int
-
-    @classmethod
-    def from_params(cls, params) -> "ViscosityConfig":
-        return cls(**{f.name: params[f.name] for f in fields(cls)})
 
 
 @ti.data_oriented
