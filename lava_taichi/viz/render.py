@@ -51,13 +51,15 @@ def field_values(ds: xr.Dataset, name: str) -> np.ndarray:
     return np.log10(values) if name == "viscosity" else values
 
 
-def _pyvista():
-    """pyvista set up for offscreen rendering (EGL when there is no display)."""
+def _pyvista(off_screen: bool = True):
+    """pyvista, set up for offscreen rendering (EGL when there is no display) unless a window
+    is wanted."""
     if not os.environ.get("DISPLAY"):
         os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
 
-    pv.OFF_SCREEN = True
+    if off_screen:
+        pv.OFF_SCREEN = True
     return pv
 
 
@@ -89,6 +91,12 @@ class Frame:
             return [tuple(centre + (0, -1.8 * size, 0.15 * size)), tuple(centre), (0, 0, 1)]
         return [tuple(centre + np.array([0.9, -1.4, 0.9]) * size), tuple(centre), (0, 0, 1)]
 
+    def point_pixels(self) -> float:
+        """The particle diameter in pixels at this camera (vtk's view angle of 30 degrees)."""
+        position, focus, _ = self.camera()
+        visible = 2.0 * np.linalg.norm(np.subtract(position, focus)) * np.tan(np.radians(15.0))
+        return max(2.0, self.window_size[1] * self.particle_diameter / visible)
+
 
 def frame_for(datasets: list[xr.Dataset], field_name: str | None, run_info: dict,
               view: str = "oblique", window_size=(1200, 800),
@@ -113,9 +121,11 @@ def frame_for(datasets: list[xr.Dataset], field_name: str | None, run_info: dict
                  run_info.get("terrain"), run_info.get("vent"), slice_plane)
 
 
-def render_dataset(ds: xr.Dataset, frame: Frame, path: str | Path) -> Path:
-    """Render one snapshot with a fixed Frame to a PNG."""
-    pv = _pyvista()
+POINT_STYLES = ("gaussian", "spheres")
+
+
+def lava_points(ds: xr.Dataset, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and colouring values of the particles drawn: those in the slab when sliced."""
     positions = ds["position"].values
     values = field_values(ds, frame.field)
     if frame.slice_plane is not None:
@@ -124,22 +134,57 @@ def render_dataset(ds: xr.Dataset, frame: Frame, path: str | Path) -> Path:
             raise RenderError(f"the slice {frame.slice_plane} holds no particle at "
                               f"t = {float(ds['time']):g} s")
         positions, values = positions[keep], values[keep]
+    return positions, values
+
+
+def add_lava(plotter, pv, positions: np.ndarray, values: np.ndarray, frame: Frame,
+             points: str = "gaussian", name: str | None = None):
+    """The particles as spheres coloured by the frame's field; ``name`` replaces an earlier
+    actor of that name. ``points="gaussian"`` draws spheres of the particle diameter (sharp at
+    any zoom); ``"spheres"`` draws round points of a fixed pixel size, the style that
+    exporting to HTML (vtk.js) keeps."""
+    if points not in POINT_STYLES:
+        raise RenderError(f"points must be one of {', '.join(POINT_STYLES)}, not {points!r}")
     label, cmap = FIELDS.get(frame.field, (frame.field, "viridis"))
-    plotter = pv.Plotter(off_screen=True, window_size=list(frame.window_size))
+    cloud = pv.PolyData(positions)
+    cloud[label] = values
+    style = {"style": "points_gaussian", "emissive": False} if points == "gaussian" else \
+        {"style": "points", "point_size": frame.point_pixels()}
+    actor = plotter.add_mesh(cloud, scalars=label, render_points_as_spheres=True, cmap=cmap,
+                             clim=frame.clim, name=name, **style,
+                             scalar_bar_args={"title": label, "color": "black",
+                                              "vertical": False, "fmt": "%.3g"})
+    if points == "gaussian":
+        actor.mapper.scale_factor = 0.5 * frame.particle_diameter
+    return actor
+
+
+def build_plotter(ds: xr.Dataset, frame: Frame, off_screen: bool = True,
+                  points: str = "gaussian"):
+    """The pyvista Plotter of one snapshot with a fixed Frame (solids, lava, vent, time,
+    camera), built once, to be screenshotted, shown or exported."""
+    pv = _pyvista(off_screen)
+    positions, values = lava_points(ds, frame)
+    plotter = pv.Plotter(off_screen=off_screen, window_size=list(frame.window_size))
     plotter.set_background("white")
     _add_solids(plotter, pv, frame)
     if len(positions):  # a vent's first snapshot may hold no lava yet: terrain and vent only
-        cloud = pv.PolyData(positions)
-        cloud[label] = values
-        actor = plotter.add_mesh(cloud, scalars=label, style="points_gaussian", emissive=False,
-                                 render_points_as_spheres=True, cmap=cmap, clim=frame.clim,
-                                 scalar_bar_args={"title": label, "color": "black",
-                                                  "vertical": False, "fmt": "%.3g"})
-        actor.mapper.scale_factor = 0.5 * frame.particle_diameter
+        add_lava(plotter, pv, positions, values, frame, points)
     if frame.vent:
         _add_vent(plotter, pv, frame)
-    plotter.add_text(f"t = {_format_time(float(ds['time']))}", color="black", font_size=11)
+    add_time(plotter, float(ds["time"]))
     plotter.camera_position = frame.camera()
+    return plotter
+
+
+def add_time(plotter, t: float) -> None:
+    """The snapshot's time in the top-left corner (replacing an earlier one)."""
+    plotter.add_text(f"t = {_format_time(t)}", color="black", font_size=11, name="time")
+
+
+def render_dataset(ds: xr.Dataset, frame: Frame, path: str | Path) -> Path:
+    """Render one snapshot with a fixed Frame to a PNG."""
+    plotter = build_plotter(ds, frame)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f".{path.name}.tmp.png")
@@ -211,6 +256,38 @@ def run_info(directory: RunDirectory) -> dict:
     return info
 
 
+def scene_info(scene) -> dict:
+    """What ``run_info`` reads from a run folder, taken from a Scene in memory instead (a
+    simulation's scene, before anything is written)."""
+    from ..setup.solids import describe
+    from ..setup.terrain import terrain_dataset
+
+    info = {"planes": describe(scene.planes, extent=0.0)["planes"],  # renders need no extent
+            "particle_diameter": scene.params.particle_diameter}
+    if scene.vents:
+        info["vent"] = scene.vents[0].describe()
+    if scene.terrain is not None:
+        info["terrain"] = terrain_dataset(scene.terrain)
+    return info
+
+
+def readable_snapshots(directory: RunDirectory) -> tuple[list[tuple[Path, xr.Dataset]], dict]:
+    """The run's snapshots that can be read, as (path, dataset), and the reason for each
+    other one; an error when none can."""
+    paths = directory.snapshot_paths()
+    if not paths:
+        raise RenderError(f"{directory.path} holds no snapshots")
+    readable, failures = [], {}
+    for p in paths:
+        try:
+            readable.append((p, read_snapshot(p)))
+        except RunDirectoryError as error:
+            failures[p.name] = str(error)
+    if not readable:
+        raise RenderError(f"no snapshot of {directory.path} can be read: {failures}")
+    return readable, failures
+
+
 def _render_job(job) -> tuple[str, str | None]:
     path, frame, out = job
     try:
@@ -228,18 +305,8 @@ def render_run(run: str | Path, out: str | Path | None = None, field_name: str |
     from tqdm import tqdm
 
     directory = RunDirectory(run)
-    paths = directory.snapshot_paths()
-    if not paths:
-        raise RenderError(f"{directory.path} holds no snapshots")
+    readable, failures = readable_snapshots(directory)
     out = Path(out) if out else directory.path / "renders"
-    readable, failures = [], {}
-    for p in paths:
-        try:
-            readable.append((p, read_snapshot(p)))
-        except RunDirectoryError as error:
-            failures[p.name] = str(error)
-    if not readable:
-        raise RenderError(f"no snapshot of {directory.path} can be read: {failures}")
     info = run_info(directory)
     frame = frame_for([ds for _, ds in readable], field_name, info, view, window_size, slice_plane)
     suffix = "_slice" if slice_plane is not None else ""
