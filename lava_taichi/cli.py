@@ -87,7 +87,8 @@ def _render(args) -> int:
     if args.slice:
         plane = _slice_plane(args, read_snapshot(RunDirectory(args.run).snapshot_paths()[0]))
     result = render_run(args.run, args.out, args.field, args.view, (width, height), plane,
-                        movie=not args.no_movie, workers=args.workers, progress=not args.quiet)
+                        movie=not args.no_movie, workers=args.workers, progress=not args.quiet,
+                        surface=args.surface)
     print(f"{len(result['frames'])} frames coloured by {result['field']} "
           f"({result['clim'][0]:.3g} to {result['clim'][1]:.3g})"
           + (f"; movie {result['movie']}" if "movie" in result else ""))
@@ -128,9 +129,11 @@ def _slice(args) -> int:
 
 
 def _export(args) -> int:
-    from .runs.export import export_vtk
+    from .runs.export import export_surface_vtk, export_vtk
 
     print(f"ParaView collection: {export_vtk(args.run, args.out)}")
+    if args.surface:
+        print(f"ParaView collection of the surface: {export_surface_vtk(args.run, args.out)}")
     return 0
 
 
@@ -164,6 +167,10 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--view", default="oblique", help="oblique, top or side")
     render.add_argument("--size", default="1200x800", help="image size WIDTHxHEIGHT (pixels)")
     render.add_argument("--slice", action="store_true", help="render only a slab of particles")
+    render.add_argument("--surface", action="store_true",
+                        help="draw the lava's free surface (reconstructed with splashsurf) "
+                        "instead of its particles; with --slice the plane cuts the surface, its "
+                        "outline is drawn in red around the slab's particles")
     _add_slice_options(render)
     render.add_argument("--no-movie", action="store_true", help="frames only")
     render.add_argument("--workers", type=int, help="rendering processes (default: cores)")
@@ -185,6 +192,10 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("run", help="run directory")
     export.add_argument("--format", choices=("vtk",), default="vtk")
     export.add_argument("--out", help="output folder (default DIR/vtk)")
+    export.add_argument("--surface", action="store_true",
+                        help="also the lava's free surface: surface_NNNNNN.vtp, closed triangle "
+                        "meshes with crystal_fraction, viscosity, age and speed at the vertices, "
+                        "in their own collection surface.pvd beside run.pvd (the particles)")
     export.set_defaults(handler=_export)
     return parser
 

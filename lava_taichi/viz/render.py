@@ -1,9 +1,11 @@
 """Offscreen pyvista renders of a run's snapshots: frames, sliced cross-sections and movies.
 
 Renders read snapshots only (no Taichi), so a run can be rendered later or elsewhere. Particles
-are shaded spheres of the particle diameter, coloured by a field with one colour range for the
-whole sequence; the solids of the run (``solids.json``) are drawn as shaded surfaces and the vent
-is marked. The camera frames the lava over the whole sequence and stays fixed.
+are shaded spheres of the particle diameter, or the lava's reconstructed free surface
+(``surface.lava_surface``), coloured by a field with one colour range for the whole sequence; the
+solids of the run (``solids.json``) are drawn as shaded surfaces and the vent is marked. The
+camera frames the lava over the whole sequence and stays fixed. A slice shows the slab's
+particles; with the surface, the surface is cut at the slab's face and its outline drawn there.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import xarray as xr
 from ..analysis.slicing import SlicePlane, slab_mask
 from ..errors import RenderError, RunDirectoryError
 from ..runs.run_directory import RunDirectory, read_snapshot
+from .surface import lava_surface
 
 FIELDS = {
     # name: (label with unit, colour map: dark = high for crystal content as in the paper)
@@ -51,6 +54,15 @@ def field_values(ds: xr.Dataset, name: str) -> np.ndarray:
     return np.log10(values) if name == "viscosity" else values
 
 
+def surface_values(mesh, name: str) -> np.ndarray:
+    """Per-vertex values of a colouring field on a lava surface, as ``field_values`` gives them
+    per particle (log10 viscosity, height from the vertices)."""
+    if name == "height":
+        return mesh.points[:, 2]
+    values = mesh.point_data[name]
+    return np.log10(values) if name == "viscosity" else values
+
+
 def _pyvista(off_screen: bool = True):
     """pyvista, set up for offscreen rendering (EGL when there is no display) unless a window
     is wanted."""
@@ -77,6 +89,8 @@ class Frame:
     terrain: xr.Dataset | None = None
     vent: dict | None = None
     slice_plane: SlicePlane | None = None
+    surface: bool = False  # the reconstructed free surface instead of the particles
+    lattice: str = "bcc"  # the lattice the fluid was sampled on: sets the surface's iso-level
 
     def camera(self):
         lo, hi = self.bounds
@@ -100,7 +114,7 @@ class Frame:
 
 def frame_for(datasets: list[xr.Dataset], field_name: str | None, run_info: dict,
               view: str = "oblique", window_size=(1200, 800),
-              slice_plane: SlicePlane | None = None) -> Frame:
+              slice_plane: SlicePlane | None = None, surface: bool = False) -> Frame:
     """A Frame whose colour range and camera cover every dataset of the sequence."""
     if view not in VIEWS:
         raise RenderError(f"view must be one of {', '.join(VIEWS)}, not {view!r}")
@@ -118,7 +132,8 @@ def frame_for(datasets: list[xr.Dataset], field_name: str | None, run_info: dict
     d = float(datasets[0].attrs.get("particle_diameter", run_info.get("particle_diameter", 0.05)))
     bounds = np.stack([positions.min(0) - d, positions.max(0) + d])
     return Frame(name, clim, bounds, d, view, tuple(window_size), run_info.get("planes", []),
-                 run_info.get("terrain"), run_info.get("vent"), slice_plane)
+                 run_info.get("terrain"), run_info.get("vent"), slice_plane, surface,
+                 run_info.get("particle_lattice", "bcc"))
 
 
 POINT_STYLES = ("gaussian", "spheres")
@@ -159,6 +174,33 @@ def add_lava(plotter, pv, positions: np.ndarray, values: np.ndarray, frame: Fram
     return actor
 
 
+def add_surface(plotter, surface, frame: Frame, name: str | None = None) -> None:
+    """The lava's surface (``surface.lava_surface``) coloured by the frame's field. With a
+    slice, the surface is cut at the slab's face toward the camera: the part beyond it is drawn,
+    and its outline in that face, in red, around the slab's particles (which carry the colour
+    bar then). ``name`` replaces an earlier actor of that name (the outline's is NAME_outline)."""
+    if not surface.n_points:
+        return
+    label, cmap = FIELDS.get(frame.field, (frame.field, "viridis"))
+    surface[label] = surface_values(surface, frame.field)
+    plane = frame.slice_plane
+    if plane is not None:
+        normal = np.asarray(plane.normal)
+        face = np.asarray(plane.point) + 0.5 * plane.thickness * normal
+        outline = surface.slice(normal=normal, origin=face)
+        surface = surface.clip(normal=normal, origin=face)  # keeps the side away from the camera
+        if outline.n_points:  # lifted by a particle radius, so the slab's spheres never hide it
+            plotter.add_mesh(outline.translate(0.5 * frame.particle_diameter * normal),
+                             color="#d62728", line_width=3, render_lines_as_tubes=True,
+                             name=f"{name}_outline" if name else None)
+        if not surface.n_points:
+            return
+    plotter.add_mesh(surface, scalars=label, cmap=cmap, clim=frame.clim, smooth_shading=True,
+                     name=name, show_scalar_bar=plane is None,
+                     scalar_bar_args={"title": label, "color": "black", "vertical": False,
+                                      "fmt": "%.3g"})
+
+
 def build_plotter(ds: xr.Dataset, frame: Frame, off_screen: bool = True,
                   points: str = "gaussian"):
     """The pyvista Plotter of one snapshot with a fixed Frame (solids, lava, vent, time,
@@ -168,7 +210,12 @@ def build_plotter(ds: xr.Dataset, frame: Frame, off_screen: bool = True,
     plotter = pv.Plotter(off_screen=off_screen, window_size=list(frame.window_size))
     plotter.set_background("white")
     _add_solids(plotter, pv, frame)
-    if len(positions):  # a vent's first snapshot may hold no lava yet: terrain and vent only
+    surface = lava_surface(ds, frame.particle_diameter, lattice=frame.lattice) \
+        if frame.surface else None
+    if surface is not None:
+        add_surface(plotter, surface, frame)
+    # a vent's first snapshot may hold no lava yet: terrain and vent only
+    if len(positions) and (surface is None or frame.slice_plane is not None):
         add_lava(plotter, pv, positions, values, frame, points)
     if frame.vent:
         _add_vent(plotter, pv, frame)
@@ -243,7 +290,8 @@ def _add_vent(plotter, pv, frame: Frame) -> None:
 
 # --- sequences ------------------------------------------------------------------------------
 def run_info(directory: RunDirectory) -> dict:
-    """What a renderer needs from the run folder besides snapshots: solids, vent, diameter."""
+    """What a renderer needs from the run folder besides snapshots: solids, vent, diameter,
+    lattice."""
     info = {}
     solids = directory.path / "solids.json"
     if solids.is_file():
@@ -253,6 +301,7 @@ def run_info(directory: RunDirectory) -> dict:
     if (directory.path / "params.json").is_file():
         params = directory.params()
         info["particle_diameter"] = params.get("particle_diameter", {}).get("value", 0.05)
+        info["particle_lattice"] = params.get("particle_lattice", {}).get("value", "bcc")
     return info
 
 
@@ -300,16 +349,19 @@ def _render_job(job) -> tuple[str, str | None]:
 def render_run(run: str | Path, out: str | Path | None = None, field_name: str | None = None,
                view: str = "oblique", window_size=(1200, 800), slice_plane: SlicePlane | None = None,
                movie: bool = True, workers: int | None = None, progress: bool = True,
-               fps: int = 10) -> dict:
-    """Render every readable snapshot of a run; a bad snapshot is reported, the rest render."""
+               fps: int = 10, surface: bool = False) -> dict:
+    """Render every readable snapshot of a run; a bad snapshot is reported, the rest render.
+    ``surface`` draws the lava's reconstructed surface instead of its particles (frames
+    NNNNNN_surface.png)."""
     from tqdm import tqdm
 
     directory = RunDirectory(run)
     readable, failures = readable_snapshots(directory)
     out = Path(out) if out else directory.path / "renders"
     info = run_info(directory)
-    frame = frame_for([ds for _, ds in readable], field_name, info, view, window_size, slice_plane)
-    suffix = "_slice" if slice_plane is not None else ""
+    frame = frame_for([ds for _, ds in readable], field_name, info, view, window_size, slice_plane,
+                      surface)
+    suffix = ("_surface" if surface else "") + ("_slice" if slice_plane is not None else "")
     jobs = [(p, frame, out / f"{p.stem}{suffix}.png") for p, _ in readable]
     workers = workers or min(len(jobs), os.cpu_count() or 1)
     written = []
