@@ -98,7 +98,7 @@ def _render(args) -> int:
 
 
 def _slice(args) -> int:
-    from .analysis.slicing import analyse, default_threshold, plot_analysis
+    from .analysis.slicing import analyse, default_field, describe, plot_analysis
     from .runs.run_directory import RunDirectory, read_snapshot, write_dataset
 
     directory = RunDirectory(args.run)
@@ -107,23 +107,15 @@ def _slice(args) -> int:
         raise RunDirectoryError(f"{directory.path} holds no snapshots")
     path = paths[-1] if args.snapshot is None else directory.snapshots / f"{args.snapshot:06d}.nc"
     ds = read_snapshot(path)
-    field = args.field or ("crystal_fraction" if "crystal_fraction" in ds else "viscosity")
-    if field not in ds:
-        raise UsageError(f"the run has no field {field!r}")
-    params = directory.params()
-    threshold = default_threshold(ds, field, params) if args.threshold is None else args.threshold
     plane = _slice_plane(args, ds)
-    result = analyse(ds, plane, field, threshold, params["particle_diameter"]["value"])
+    result = analyse(ds, plane, args.field or default_field(ds), args.threshold,
+                     directory.params()["particle_diameter"]["value"],
+                     min_contrast=args.min_contrast)
     out = Path(args.out) if args.out else directory.path / "slices"
     out.mkdir(parents=True, exist_ok=True)
     write_dataset(result, out / f"slice_{path.stem}.nc")
     plot_analysis(result, out / f"slice_{path.stem}.png")
-    if result.attrs["has_carapace"]:
-        flanks = result.carapace_thickness.where(abs(result.angle) <= 60).mean()
-        print(f"carapace thickness over the flanks (|angle| <= 60 deg): {float(flanks):.3g} m; "
-              f"core half-width {result.attrs['core_half_width']:.3g} m")
-    else:
-        print(f"no carapace: every particle of the slice is on one side of {field} = {threshold:g}")
+    print("\n".join(describe(result)))
     print(f"results in {out}")
     return 0
 
@@ -177,13 +169,18 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--quiet", action="store_true")
     render.set_defaults(handler=_render)
 
-    slice_ = commands.add_parser("slice", help="carapace and core of a dome or tube in a slice")
+    slice_ = commands.add_parser("slice", help="carapace, core and tubes of a dome or flow in a "
+                                 "slice")
     slice_.add_argument("run", help="run directory")
     slice_.add_argument("--snapshot", type=int, help="snapshot index (default: the last)")
-    slice_.add_argument("--field", help="crystal_fraction (default where present) or viscosity")
-    slice_.add_argument("--threshold", type=float, help="carapace threshold (crystal fraction, "
-                        "or log10 Pa s; default: midway between phi0 and phi_eq, or the middle "
-                        "of log10 mu)")
+    slice_.add_argument("--field", help="crystal_fraction (default where present), viscosity "
+                        "(read as log10 Pa s) or age")
+    slice_.add_argument("--threshold", type=float, help="a fixed carapace threshold (crystal "
+                        "fraction, log10 Pa s or s; 0.715 is midway between phi0 and phi_eq); "
+                        "default: half way from the core's value to the surface's")
+    slice_.add_argument("--min-contrast", type=float, help="least surface-core contrast that is "
+                        "a carapace (field units; default 0.002 in crystal fraction, 0.01 in "
+                        "log10 Pa s, 1%% of the oldest age)")
     slice_.add_argument("--out", help="output folder (default DIR/slices)")
     _add_slice_options(slice_)
     slice_.set_defaults(handler=_slice)
