@@ -127,7 +127,7 @@ def test_a_tube_under_its_roof_is_found_with_its_area_and_roof(radius, roof, cen
     result = analyse(snapshot(*lobe([(radius, roof, centre)])), SLICE, "crystal_fraction", None, D)
     assert result.attrs["tube_count"] == 1
     assert abs(float(result.tube_area[0]) - np.pi * radius**2) <= area_tolerance(radius)
-    assert abs(float(result.tube_roof_thickness[0]) - roof) <= 0.5 * D
+    assert abs(float(result.tube_roof_thickness[0]) - roof) <= D  # counted in whole cells
     # u runs along -x for this plane's normal
     assert abs(float(result.tube_u[0]) + centre) <= D
     assert abs(float(result.tube_z[0]) - (0.8 - roof - radius)) <= D
@@ -137,11 +137,12 @@ def test_two_tubes_are_told_apart_largest_first():
     tubes = [(0.1, 0.15, -0.6), (0.2, 0.2, 0.4)]
     result = analyse(snapshot(*lobe(tubes)), SLICE, "crystal_fraction", None, D)
     assert result.attrs["tube_count"] == 2
-    for area, radius in zip(result.tube_area.values, (0.2, 0.1)):
-        assert abs(area - np.pi * radius**2) <= area_tolerance(radius)
+    for k, (radius, roof) in enumerate([(0.2, 0.2), (0.1, 0.15)]):
+        assert abs(float(result.tube_area[k]) - np.pi * radius**2) <= area_tolerance(radius)
+        assert abs(float(result.tube_roof_thickness[k]) - roof) <= D
     summary = measure_structure(snapshot(*lobe(tubes)), D, plane=SLICE)
     assert summary["largest_tube_area"] == float(result.tube_area[0])
-    assert abs(summary["roof_thickness"] - 0.2) <= 0.5 * D
+    assert summary["roof_thickness"] == float(result.tube_roof_thickness[0])
 
 
 def test_an_open_channel_and_uniform_lava_hold_no_tube():
