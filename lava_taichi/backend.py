@@ -12,22 +12,25 @@ from .errors import ParameterError
 
 _ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
 _PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
-_current: tuple[str, str, bool] | None = None
+_current: tuple[str, str, int] | None = None
 
 
-def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = False) -> None:
+def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = False,
+           cpu_threads: int = 0) -> None:
     """Start (or restart) Taichi with the requested backend and default float precision.
 
     ``deterministic`` runs CPU kernels on one thread, so that floating-point reductions always
-    add in the same order and a run (or a resumed run) repeats bit for bit.
+    add in the same order and a run (or a resumed run) repeats bit for bit. ``cpu_threads``
+    caps the CPU backend's threads (0: Taichi's default, every core).
     """
     global _current
-    wanted = (arch, precision, deterministic)
+    threads = 1 if deterministic else cpu_threads
+    wanted = (arch, precision, threads)
     if _current == wanted:
         return
     if _current is not None:
         ti.reset()
-    options = {"cpu_max_num_threads": 1} if deterministic and arch == "cpu" else {}
+    options = {"cpu_max_num_threads": threads} if threads and arch == "cpu" else {}
     ti.init(arch=_ARCHS[arch], default_fp=_PRECISIONS[precision], log_level=ti.WARN,
             offline_cache=True, **options)
     started = ti.lang.impl.current_cfg().arch

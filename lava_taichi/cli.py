@@ -129,6 +129,37 @@ def _export(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from .study import spec as sweep_spec
+    from .study.sweep import sweep
+
+    if args.spec.endswith(".toml"):
+        if args.grid or args.zip or args.preset:
+            raise UsageError("a sweep file holds its own grid, zip and preset; give --set only")
+        spec = sweep_spec.from_file(args.spec, args.set)
+    else:
+        spec = sweep_spec.from_command_line(args.spec, args.grid, args.zip, args.set, args.preset)
+    study = sweep(spec, args.out, args.scheduler, args.cores_per_run, args.retry_failed,
+                  progress=not args.quiet)
+    states = [study.state(run) for run in study.runs]
+    print(f"{states.count('done')} of {len(states)} runs done, {states.count('failed')} failed; "
+          f"summary in {study.path / 'summary.nc'}")
+    for run, state in zip(study.runs, states):
+        if state == "failed":
+            print(f"  {run.name}: {study.status()[run.name].get('error', '')}")
+    return 1 if "failed" in states else 0
+
+
+def _montage(args) -> int:
+    from .viz.montage import montage
+
+    width, height = _numbers(args.size.lower(), "--size", "x", 2, int)
+    result = montage(args.sweep, args.time, args.field, args.out, (width, height),
+                     movie=not args.no_movie, progress=not args.quiet)
+    print(f"montage {result['image']}" + (f"; movie {result['movie']}" if "movie" in result else ""))
+    return 0
+
+
 def _add_slice_options(parser) -> None:
     parser.add_argument("--plane-point", metavar="X,Y,Z", help="a point of the slice plane (m)")
     parser.add_argument("--plane-normal", metavar="NX,NY,NZ", help="normal of the slice plane")
@@ -194,6 +225,35 @@ def build_parser() -> argparse.ArgumentParser:
                         "meshes with crystal_fraction, viscosity, age and speed at the vertices, "
                         "in their own collection surface.pvd beside run.pvd (the particles)")
     export.set_defaults(handler=_export)
+
+    sweep = commands.add_parser("sweep", help="run a parameter study of one scene on Dask")
+    sweep.add_argument("spec", help="a scene script, or a sweep file (.toml)")
+    sweep.add_argument("--grid", action="append", default=[], metavar="NAME=V1,V2,...",
+                       help="values of one swept parameter; several --grid make a grid")
+    sweep.add_argument("--zip", action="append", default=[], metavar="NAME=V1,V2,...",
+                       help="lists of one length, run side by side (instead of --grid)")
+    sweep.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                       help="a parameter of every run (repeatable)")
+    sweep.add_argument("--preset", help="a named set of parameters of the scene")
+    sweep.add_argument("--out", required=True, help="the sweep folder")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler, e.g. tcp://host:8786 (default: a "
+                       "LocalCluster on this machine)")
+    sweep.add_argument("--cores-per-run", type=int,
+                       help="cores of each run on the LocalCluster (default: all, one run at a time)")
+    sweep.add_argument("--retry-failed", action="store_true", help="run failed runs again")
+    sweep.add_argument("--quiet", action="store_true")
+    sweep.set_defaults(handler=_sweep)
+
+    montage = commands.add_parser("montage", help="one labelled render per run of a sweep")
+    montage.add_argument("sweep", help="sweep folder")
+    montage.add_argument("--time", type=float, help="simulated time (s; default: the latest)")
+    montage.add_argument("--field", help="colouring field, as for render")
+    montage.add_argument("--out", help="output folder (default DIR/montage)")
+    montage.add_argument("--size", default="600x400", help="size of one tile WIDTHxHEIGHT")
+    montage.add_argument("--no-movie", action="store_true", help="the image at --time only")
+    montage.add_argument("--quiet", action="store_true")
+    montage.set_defaults(handler=_montage)
     return parser
 
 

@@ -181,6 +181,8 @@ _DECLARATIONS = [
        "solver", choices=("f32", "f64"), kind=str),
     _p("deterministic", "", False, "run CPU kernels on one thread so that runs and resumed runs "
        "repeat bit for bit (slower)", "solver", kind=bool),
+    _p("cpu_threads", "", 0, "CPU threads of the Taichi runtime (0: every core; a sweep gives "
+       "each of its parallel runs its share)", "solver", low=0, high=4096, kind=int),
     # --- run control --------------------------------------------------------------------------
     _p("end_time", "s", 1.0, "simulated time at which the run stops (a snapshot is taken "
        "exactly then)", "run", low=0.0, low_open=True),

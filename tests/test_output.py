@@ -3,8 +3,8 @@
 import pytest
 
 from lava_taichi.parameters import resolve
-from lava_taichi.runs.run_directory import RunDirectory, RunDirectoryError, read_snapshot
-from lava_taichi.runs.runner import snapshot_times
+from lava_taichi.runs.run_directory import (RunDirectory, RunDirectoryError, read_snapshot,
+                                             snapshot_times)
 
 
 def test_snapshot_schedule_ends_exactly_at_end_time():

@@ -47,12 +47,13 @@ def warnings(summary: dict) -> list[str]:
         return []
     steps, found = summary["steps"], []
     snapshot = summary["fastest_snapshot_speed"]
-    if summary["fastest_speed"] > TRANSIENT_RATIO * max(snapshot, 1e-300):
+    if summary["fastest_speed"] > TRANSIENT_RATIO * snapshot:
+        ratio = (f"{summary['fastest_speed'] / snapshot:.0f} times the fastest speed in any "
+                 f"snapshot ({snapshot:.3g} m/s)") if snapshot > 0 else \
+            "while every snapshot shows it at rest or holds none"
         found.append(f"between snapshots the lava moved at up to {summary['fastest_speed']:.3g} "
-                     f"m/s (t = {summary['fastest_speed_time']:.6g} s), "
-                     f"{summary['fastest_speed'] / max(snapshot, 1e-300):.0f} times the fastest "
-                     f"speed in any snapshot ({snapshot:.3g} m/s): a transient the snapshots "
-                     "do not show")
+                     f"m/s (t = {summary['fastest_speed_time']:.6g} s), {ratio}: a transient "
+                     "the snapshots do not show")
     if summary["removed_below_floor"]:
         found.append(f"{summary['removed_below_floor']} particles left under the floor of the "
                      "domain: lava leaked through a solid")

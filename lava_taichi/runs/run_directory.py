@@ -7,6 +7,7 @@ never leaves a half-written file, and nothing already written is overwritten by 
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import fields
 from pathlib import Path
@@ -25,6 +26,17 @@ DIAGNOSTIC_UNITS = {
     "removed": "1", "removed_below": "1", "pushed_out": "1", "emitted_volume": "m3", "rejected_steps": "1",
     "unconverged": "1", "wall_time": "s",
 }
+
+
+def snapshot_times(end_time: float, interval: float) -> list[float]:
+    """0, interval, 2 interval, ... and exactly end_time last."""
+    count = int(math.floor(end_time / interval + 1e-9))
+    times = [k * interval for k in range(count + 1)]
+    if end_time - times[-1] > 1e-9 * max(1.0, end_time):
+        times.append(end_time)
+    else:
+        times[-1] = end_time
+    return times
 
 
 def _replace_atomically(path: Path, write) -> None:

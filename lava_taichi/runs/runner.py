@@ -10,7 +10,6 @@ agree to round-off (threads add floating-point sums in varying order).
 from __future__ import annotations
 
 import json
-import math
 import signal
 import time
 from pathlib import Path
@@ -25,18 +24,7 @@ from ..setup.solids import describe
 from ..setup.terrain import terrain_dataset
 from ..solver.simulation import Simulation
 from . import health
-from .run_directory import RunDirectory, read_snapshot, write_dataset, write_text
-
-
-def snapshot_times(end_time: float, interval: float) -> list[float]:
-    """0, interval, 2 interval, ... and exactly end_time last."""
-    count = int(math.floor(end_time / interval + 1e-9))
-    times = [k * interval for k in range(count + 1)]
-    if end_time - times[-1] > 1e-9 * max(1.0, end_time):
-        times.append(end_time)
-    else:
-        times[-1] = end_time
-    return times
+from .run_directory import RunDirectory, read_snapshot, snapshot_times, write_dataset, write_text
 
 
 def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path | None = None,

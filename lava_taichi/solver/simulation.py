@@ -92,7 +92,7 @@ class Simulation:
                  checkpoint: xr.Dataset | None = None):
         """Allocate fields for ``scene``; start from its initial fluid, or from a checkpoint."""
         p = scene.params
-        backend.ensure(p.arch, p.precision, p.deterministic)
+        backend.ensure(p.arch, p.precision, p.deterministic, p.cpu_threads)
         self.scene = scene
         self.params = p
         self.support_radius = support_radius(p.particle_diameter)

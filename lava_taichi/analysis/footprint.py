@@ -1,0 +1,109 @@
+"""What a volcanologist compares between lava flows: volume, run-out, area, thickness, rheology.
+
+Everything is measured on one snapshot against the ground of its run (the terrain heightfield
+and the upward-facing planes of ``solids.json``):
+
+* lava volume: particles times their volume d^3 (discretization.py);
+* run-out: the farthest particle from the vent along the steepest descent of the ground at the
+  vent (sampled on a ring of two vent radii, so a rough cell does not set it), or the farthest
+  particle in any direction where the ground around the vent is flat (a crater floor, a plane);
+* covered area: the ground cells of two particle diameters that hold lava (a single sparse
+  layer leaves no holes at that size; the perimeter adds about one cell width);
+* thickness: a particle's top (centre + d/2) above the ground under it, at its largest;
+* dome height: the highest top above the ground at the vent; dome radius: that of a disc of the
+  covered area.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ..setup.terrain import Heightfield
+
+FLAT_SLOPE = 0.01  # mean gradient below which the ground at the vent has no downhill direction
+
+
+class Ground:
+    """Height of the ground a run's lava lies on: its terrain and its upward-facing planes."""
+
+    def __init__(self, planes: list[dict] | None = None, terrain: xr.Dataset | None = None):
+        self.planes = [(np.asarray(p["point"], float), np.asarray(p["normal"], float))
+                       for p in planes or [] if p["normal"][2] > 0.5]
+        self.terrain = None
+        if terrain is not None:
+            x, y = terrain.x.values, terrain.y.values
+            self.terrain = Heightfield(float(x[0]), float(y[0]), float(x[1] - x[0]),
+                                       float(y[1] - y[0]), terrain.z.values)
+
+    @classmethod
+    def of_run(cls, info: dict) -> "Ground":
+        """From the solids and terrain a run directory holds (viz.render.run_info)."""
+        return cls(info.get("planes"), info.get("terrain"))
+
+    def height(self, x, y) -> np.ndarray:
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        heights = [np.full(x.shape, -np.inf)]
+        if self.terrain is not None:
+            heights.append(self.terrain.height(x, y))
+        for point, normal in self.planes:
+            heights.append(point[2] - ((x - point[0]) * normal[0] + (y - point[1]) * normal[1])
+                           / normal[2])
+        return np.max(heights, axis=0)
+
+    def downhill(self, x: float, y: float, radius: float) -> np.ndarray | None:
+        """Unit horizontal vector of steepest descent around (x, y), or None where flat."""
+        angles = np.linspace(0.0, 2 * np.pi, 36, endpoint=False)
+        ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        drop = self.height(x, y) - self.height(x + radius * ring[:, 0], y + radius * ring[:, 1])
+        direction = (drop[:, None] * ring).mean(axis=0) * 2.0 / radius  # mean -grad z
+        slope = float(np.linalg.norm(direction))
+        return None if slope < FLAT_SLOPE else direction / slope
+
+
+def measure(ds: xr.Dataset, ground: Ground, particle_diameter: float,
+            vent: dict | None = None) -> dict[str, float]:
+    """The flow's size and rheology in one snapshot (SI units; NaN where there is no lava)."""
+    d = particle_diameter
+    positions = ds["position"].values
+    count = len(positions)
+    result = {"lava_volume": count * d**3, "particles": float(count)}
+    empty = dict.fromkeys(("run_out", "covered_area", "max_thickness", "dome_height",
+                           "dome_radius"), math.nan if count == 0 else 0.0)
+    if count == 0:
+        return {**result, **empty, **_rheology(ds)}
+    centre = np.array([vent["x"], vent["y"]]) if vent else positions[:, :2].mean(axis=0)
+    offset = positions[:, :2] - centre
+    radius = max(2.0 * vent["radius"], 5 * d) if vent else 5 * d
+    downhill = ground.downhill(*centre, radius)
+    run_out = offset @ downhill if downhill is not None else np.linalg.norm(offset, axis=1)
+    cell = 2.0 * d
+    cells = np.unique(np.floor(positions[:, :2] / cell).astype(np.int64), axis=0)
+    area = len(cells) * cell**2
+    top = positions[:, 2] + 0.5 * d
+    thickness = top - ground.height(positions[:, 0], positions[:, 1])
+    result.update(run_out=float(max(run_out.max(), 0.0)), covered_area=float(area),
+                  max_thickness=float(thickness.max()),
+                  dome_height=float(top.max() - ground.height(*centre)),
+                  dome_radius=float(math.sqrt(area / math.pi)))
+    return {**result, **_rheology(ds)}
+
+
+def _rheology(ds: xr.Dataset) -> dict[str, float]:
+    values = {}
+    for name in ("crystal_fraction", "viscosity"):
+        if name in ds and ds.sizes.get("particle", 0):
+            field = ds[name].values
+            values[f"mean_{name}"] = float(field.mean())
+            values[f"max_{name}"] = float(field.max())
+        else:
+            values[f"mean_{name}"] = values[f"max_{name}"] = math.nan
+    return values
+
+
+UNITS = {"lava_volume": "m3", "particles": "1", "run_out": "m", "covered_area": "m2",
+         "max_thickness": "m", "dome_height": "m", "dome_radius": "m",
+         "mean_crystal_fraction": "1", "max_crystal_fraction": "1",
+         "mean_viscosity": "Pa s", "max_viscosity": "Pa s"}

@@ -1,0 +1,85 @@
+"""A study's summary dataset, ``DIR/summary.nc``: one dimension per swept parameter (or ``run``
+for zipped lists) plus ``time`` (the union of the runs' snapshot times), holding what the runs
+are compared by: the measures of analysis.footprint on every snapshot, the emitted volume and
+the wall time so far (from diagnostics.nc), and each run's status. A run without a snapshot at a
+time, or a failed run, reads NaN there."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ..analysis.footprint import UNITS, Ground, measure
+from ..runs.run_directory import RunDirectory, read_snapshot, write_dataset
+from ..viz.render import run_info
+
+EXTRA_UNITS = {"emitted_volume": "m3", "wall_time": "s"}
+
+
+def run_measures(path) -> dict[float, dict[str, float]]:
+    """{snapshot time: measures} of one run directory."""
+    directory = RunDirectory(path)
+    info = run_info(directory)
+    ground = Ground.of_run(info)
+    diagnostics = directory.path / "diagnostics.nc"
+    steps = read_snapshot(diagnostics) if diagnostics.is_file() else None
+    measures = {}
+    for snapshot in directory.snapshot_paths():
+        ds = read_snapshot(snapshot)
+        t = float(ds["time"])
+        values = measure(ds, ground, info.get("particle_diameter", ds.attrs["particle_diameter"]),
+                         info.get("vent"))
+        values.update(_so_far(steps, t))
+        measures[t] = values
+    return measures
+
+
+def _so_far(steps: xr.Dataset | None, t: float) -> dict[str, float]:
+    """Emitted volume at time t and the wall time spent stepping up to it."""
+    if steps is None or steps.sizes["step"] == 0:
+        return {"emitted_volume": 0.0 if t == 0 else math.nan, "wall_time": 0.0}
+    reached = steps.time.values <= t * (1 + 1e-9) + 1e-12
+    if not reached.any():
+        return {"emitted_volume": 0.0, "wall_time": 0.0}
+    last = np.flatnonzero(reached)[-1]
+    return {"emitted_volume": float(steps.emitted_volume.values[last]),
+            "wall_time": float(steps.wall_time.values[:last + 1].sum())}
+
+
+def summary_dataset(study) -> xr.Dataset:
+    spec = study.spec
+    measured = {run.name: run_measures(study.run_path(run)) if study.run_path(run).is_dir()
+                else {} for run in study.runs}
+    times = np.array(sorted({round(t, 9) for m in measured.values() for t in m}), dtype=float)
+    if spec.zipped:
+        dims, shape = ["run"], [len(study.runs)]
+        coords = {name: ("run", list(values)) for name, values in spec.axes.items()}
+        coords["run"] = [run.name for run in study.runs]
+        index = {run.name: (k,) for k, run in enumerate(study.runs)}
+    else:
+        dims, shape = list(spec.axes), [len(v) for v in spec.axes.values()]
+        coords = {name: list(values) for name, values in spec.axes.items()}
+        index = {run.name: tuple(list(spec.axes[n]).index(run.point[n]) for n in spec.axes)
+                 for run in study.runs}
+    units = {**UNITS, **EXTRA_UNITS}
+    data = {name: np.full(shape + [len(times)], np.nan) for name in units}
+    status = np.full(shape, "", dtype=object)
+    for run in study.runs:
+        status[index[run.name]] = study.state(run)
+        for t, values in measured[run.name].items():
+            k = int(np.searchsorted(times, round(t, 9)))
+            for name, value in values.items():
+                data[name][index[run.name] + (k,)] = value
+    variables = {name: (dims + ["time"], values, {"units": units[name]})
+                 for name, values in data.items()}
+    variables["status"] = (dims, status.astype(str))
+    return xr.Dataset(variables, coords={**coords, "time": ("time", times, {"units": "s"})},
+                      attrs={"scene": str(spec.scene), "zipped": int(spec.zipped)})
+
+
+def write_summary(study) -> xr.Dataset:
+    summary = summary_dataset(study)
+    write_dataset(summary, study.path / "summary.nc")
+    return summary
