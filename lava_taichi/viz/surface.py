@@ -30,7 +30,6 @@ from ..setup import sampling
 LATTICES = ("bcc", "cubic")
 CELLS_PER_DIAMETER = 4  # marching-cubes cells per particle diameter (splashsurf's cube 0.5 r)
 CELLS_PER_DIAMETER_RANGE = (1, 16)
-SURFACE_FIELDS = ("crystal_fraction", "viscosity", "age", "speed")
 
 
 def lava_surface(ds: xr.Dataset, particle_diameter: float | None = None, *,
@@ -64,7 +63,7 @@ def lava_surface(ds: xr.Dataset, particle_diameter: float | None = None, *,
 
 def particle_fields(ds: xr.Dataset) -> dict[str, np.ndarray]:
     """The per-particle fields a surface carries, as they are interpolated: viscosity as
-    log10 (it spans decades: a linear mean would be the stiffest particle's), speed from the
+    log10 (it spans decades: a linear mean is the stiffest particle's nearly), speed from the
     velocity (so it stays within the particles' speeds, unlike the norm of a mean velocity)."""
     fields = {}
     for name in ("crystal_fraction", "viscosity", "age"):
