@@ -8,13 +8,14 @@ Python API::
     sim = lt.Simulation(script.build(params))
     sim.run(until=params.end_time)
     ds = sim.dataset()          # fluid particles as an xarray Dataset
+    lt.show(sim, field="speed")  # a picture: inline in Jupyter (trame), a PIL image elsewhere
 """
 
 from .parameters import CATALOGUE, ParameterError, Params, resolve
 from .setup.scene import Scene, load_script
 
 __all__ = ["CATALOGUE", "ParameterError", "Params", "Scene", "Simulation", "SimulationError",
-           "load_script", "resolve", "run"]
+           "load_script", "resolve", "run", "show"]
 
 
 def __getattr__(name):
@@ -27,4 +28,8 @@ def __getattr__(name):
         from .runs.runner import run
 
         return run
+    if name == "show":
+        from .viz.show import show
+
+        return show
     raise AttributeError(name)

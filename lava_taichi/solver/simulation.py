@@ -319,13 +319,24 @@ class Simulation:
             dens_it, dens_ok = self.pressure_solver.solve_density(n, dt)
         return div_it, visc_it, dens_it, bool(converged and dens_ok)
 
-    def run(self, until: float, on_step=None) -> None:
-        """Step until ``time == until`` exactly (the last steps are shortened to land on it)."""
+    def run(self, until: float, on_step=None, view=None) -> None:
+        """Step until ``time == until`` exactly (the last steps are shortened to land on it).
+
+        ``view=N`` draws the lava every N steps of this call (``lava_taichi.viz.live``: in place
+        under a Jupyter cell, else into ``lava_view.png``); a ``LiveView`` sets the file, field
+        and view, and counts its steps across calls."""
+        live = None
+        if view is not None:
+            from ..viz.live import live_view
+
+            live = live_view(view, self.scene)
         tolerance = 1e-9 * max(1.0, abs(until))
         while until - self.time > tolerance:
             record = self.step(limit=until - self.time)
             if on_step is not None:
                 on_step(record)
+            if live is not None:
+                live.after_step(self.dataset)
         if abs(self.time - until) <= tolerance:
             self.time = until
 
