@@ -13,6 +13,7 @@ from .setup.scene import load_script
 
 
 def _run(args) -> int:
+    _check_view_options(args)
     if args.resume:
         from .runs.runner import resume
 
@@ -33,6 +34,8 @@ def _run(args) -> int:
         overrides = {**presets[args.preset], **overrides}
     params = parameters.resolve(script.PARAMETERS, overrides)
     scene = script.build(params)
+    if args.view:
+        return _watch(scene, args.field)
     out = Path(args.out) if args.out else Path("runs") / Path(args.scene).stem
     from .runs.runner import run  # imports Taichi: only after the parameters are valid
 
@@ -120,6 +123,56 @@ def _slice(args) -> int:
     return 0
 
 
+def _check_view_options(args) -> None:
+    if args.field and not args.view:
+        raise UsageError("--field colours the --view window; give --view too")
+    if args.view and (args.resume or args.out):
+        raise UsageError("--view steps the scene in a window and writes nothing: it does not go "
+                         "with --resume or --out")
+
+
+def _watch(scene, field: str | None) -> int:
+    """``run SCENE --view``: the scene stepped in a Taichi GGUI window; nothing is written."""
+    from .runs.live_window import watch, window_problem
+
+    problem = window_problem()
+    if problem:
+        raise LavaTaichiError(f"--view opens a Taichi GGUI window, which cannot open here "
+                              f"({problem}); run without --view, then look at the run with "
+                              "lava-taichi view DIR --html FILE or lava-taichi render DIR")
+    from .solver.simulation import Simulation
+
+    simulation = Simulation(scene)
+    watch(simulation, scene.params.end_time, field)
+    print(f"preview: {simulation.steps} steps to t = {simulation.time:g} s; nothing written "
+          "(run without --view for a run directory)")
+    return 0
+
+
+def _view(args) -> int:
+    from .runs.run_directory import RunDirectory, read_snapshot
+    from .viz.viewer import export_html, open_viewer
+
+    width, height = _numbers(args.size.lower(), "--size", "x", 2, int)
+    options = {"field": args.field, "view": args.view, "window_size": (width, height),
+               "clim": _numbers(args.clim, "--clim", ",", 2) if args.clim else None}
+    if args.slice:
+        paths = RunDirectory(args.run).snapshot_paths()
+        if not paths:
+            raise RunDirectoryError(f"{args.run} holds no snapshots")
+        options["slice_plane"] = _slice_plane(args, read_snapshot(paths[-1]))
+    if args.html:
+        out = export_html(args.run, args.html, args.snapshot, args.time, **options)
+        print(f"interactive page {out}: one snapshot to turn and zoom in a browser (the time "
+              "slider and the slice plane are the window's)")
+        return 0
+    if args.snapshot is not None or args.time is not None:
+        raise UsageError("--snapshot and --time choose the snapshot of --html; the window has a "
+                         "time slider")
+    open_viewer(args.run, **options)
+    return 0
+
+
 def _export(args) -> int:
     from .runs.export import export_surface_vtk, export_vtk
 
@@ -177,6 +230,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                      help="override a parameter (repeatable)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--view", action="store_true", help="step the scene in a Taichi GGUI window "
+                     "(Vulkan; space pause, s step, q quit); writes nothing")
+    run.add_argument("--field", help="with --view: the colouring field, as for render")
     run.set_defaults(handler=_run)
     table = commands.add_parser("parameters", help="print every parameter with unit and range")
     table.add_argument("scene", nargs="?", help="a scene script: its parameters, with its defaults")
@@ -199,6 +255,22 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--workers", type=int, help="rendering processes (default: cores)")
     render.add_argument("--quiet", action="store_true")
     render.set_defaults(handler=_render)
+
+    view = commands.add_parser("view", help="a run in an interactive window (time slider, "
+                               "slice plane), or as an HTML page")
+    view.add_argument("run", help="run directory")
+    view.add_argument("--field", help="crystal_fraction (default where present), viscosity, "
+                      "age, speed, height")
+    view.add_argument("--clim", metavar="LOW,HIGH", help="colour range (default: the run's)")
+    view.add_argument("--view", default="oblique", help="first camera: oblique, top or side")
+    view.add_argument("--size", default="1200x800", help="window size WIDTHxHEIGHT (pixels)")
+    view.add_argument("--slice", action="store_true", help="start with only the slab at the plane")
+    _add_slice_options(view)
+    view.add_argument("--html", metavar="FILE", help="write one snapshot as a self-contained "
+                      "interactive HTML page instead (works offscreen)")
+    view.add_argument("--snapshot", type=int, help="with --html: snapshot number (default: the last)")
+    view.add_argument("--time", type=float, help="with --html: the snapshot nearest this time (s)")
+    view.set_defaults(handler=_view)
 
     slice_ = commands.add_parser("slice", help="carapace, core and tubes of a dome or flow in a "
                                  "slice")
