@@ -155,7 +155,8 @@ def _view(args) -> int:
 
     width, height = _numbers(args.size.lower(), "--size", "x", 2, int)
     options = {"field": args.field, "view": args.view, "window_size": (width, height),
-               "clim": _numbers(args.clim, "--clim", ",", 2) if args.clim else None}
+               "clim": _numbers(args.clim, "--clim", ",", 2) if args.clim else None,
+               "surface": args.surface}
     if args.slice:
         paths = RunDirectory(args.run).snapshot_paths()
         if not paths:
@@ -265,10 +266,13 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--view", default="oblique", help="first camera: oblique, top or side")
     view.add_argument("--size", default="1200x800", help="window size WIDTHxHEIGHT (pixels)")
     view.add_argument("--slice", action="store_true", help="start with only the slab at the plane")
+    view.add_argument("--surface", action="store_true", help="the lava's reconstructed free "
+                      "surface instead of its particles (cut at the slab when sliced)")
     _add_slice_options(view)
     view.add_argument("--html", metavar="FILE", help="write one snapshot as a self-contained "
                       "interactive HTML page instead (works offscreen)")
-    view.add_argument("--snapshot", type=int, help="with --html: snapshot number (default: the last)")
+    view.add_argument("--snapshot", type=int,
+                      help="with --html: snapshot number (default: the last)")
     view.add_argument("--time", type=float, help="with --html: the snapshot nearest this time (s)")
     view.set_defaults(handler=_view)
 

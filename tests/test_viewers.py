@@ -110,6 +110,18 @@ def test_live_view_in_jupyter_updates_one_image_in_place(monkeypatch):
         lt.show(block(), backend="trame")
 
 
+def test_show_and_view_draw_the_reconstructed_surface(run_dir):
+    particles = np.asarray(lt.show(run_dir, window_size=SIZE), float)
+    surface = np.asarray(lt.show(run_dir, surface=True, window_size=SIZE), float)
+    assert lava_pixels(surface) > 0.05 and np.abs(surface - particles).mean() > 1.0
+    readable, frame = load_run(run_dir, window_size=SIZE, surface=True)
+    viewer = RunViewer([ds for _, ds in readable], frame, off_screen=True)
+    assert "surface" in viewer.plotter.actors and "lava" not in viewer.plotter.actors
+    viewer.slice_at_plane(True)  # the slab's particles, and the surface cut at the slab
+    assert {"surface", "surface_outline", "lava"} <= set(viewer.plotter.actors)
+    viewer.plotter.close()
+
+
 def test_view_window_widgets_redraw_offscreen(run_dir):
     readable, frame = load_run(run_dir, window_size=SIZE)
     viewer = RunViewer([ds for _, ds in readable], frame, off_screen=True)

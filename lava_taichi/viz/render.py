@@ -312,7 +312,8 @@ def scene_info(scene) -> dict:
     from ..setup.terrain import terrain_dataset
 
     info = {"planes": describe(scene.planes, extent=0.0)["planes"],  # renders need no extent
-            "particle_diameter": scene.params.particle_diameter}
+            "particle_diameter": scene.params.particle_diameter,
+            "particle_lattice": scene.params.particle_lattice}
     if scene.vents:
         info["vent"] = scene.vents[0].describe()
     if scene.terrain is not None:

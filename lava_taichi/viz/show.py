@@ -26,7 +26,8 @@ BACKENDS = ("auto", "trame", "static")
 def show(source, field: str | None = None, view: str = "oblique",
          slice: bool | SlicePlane | None = None, snapshot: int | None = None,
          time: float | None = None, clim: tuple[float, float] | None = None,
-         window_size: tuple[int, int] = (900, 600), backend: str = "auto"):
+         surface: bool = False, window_size: tuple[int, int] = (900, 600),
+         backend: str = "auto"):
     """Show the lava of ``source``: a ``Simulation`` (its state now), a run directory (its last
     snapshot, or ``snapshot=INDEX``, or the one nearest ``time=SECONDS``) or a snapshot Dataset.
 
@@ -34,6 +35,8 @@ def show(source, field: str | None = None, view: str = "oblique",
     ``slice=True`` keeps the slab through the vent (or the lava's centre) along the flow, two
     particle diameters thick, or give a ``SlicePlane``. A run's snapshot has the colour range and
     camera of the whole run, as ``render`` draws it; ``clim=(low, high)`` sets the range.
+    ``surface=True`` draws the lava's reconstructed free surface (``surface.lava_surface``)
+    instead of its particles; with a slice it is cut at the slab, as ``render --surface``.
     ``backend="auto"`` is the interactive trame view inside a Jupyter kernel and a static image
     elsewhere; "trame" or "static" force one. Returns the trame widget, or a PIL image.
     """
@@ -44,7 +47,7 @@ def show(source, field: str | None = None, view: str = "oblique",
                           "installed; elsewhere use backend='static' (a PIL image)")
     ds, sequence, info = _snapshot_of(source, snapshot, time)
     plane = _plane(slice, ds, info)
-    frame = frame_for(sequence, field, info, view, window_size, plane)
+    frame = frame_for(sequence, field, info, view, window_size, plane, surface)
     if clim is not None:
         frame.clim = checked_clim(clim)
     if backend == "trame" or (backend == "auto" and interactive_notebook()):

@@ -1,12 +1,13 @@
 """``lava-taichi view DIR``: a run in an interactive pyvista window, or as an HTML page.
 
-The window holds ``render.py``'s scene (terrain and floor, vent, the lava coloured by one field
-with one colour range over the run) and three widgets: a slider over the snapshots, a plane to
-drag and turn, and a check box that keeps only the slab of particles at that plane. The camera
-is free. ``export_html`` writes one snapshot as a self-contained page (vtk.js through trame):
-the page turns and zooms the scene, but vtk.js keeps neither widgets nor hidden actors, so it
-holds the chosen snapshot (default the last), sliced when a slice is asked for, with particles as
-round points of a fixed pixel size (vtk.js has no sphere splats).
+The window holds ``render.py``'s scene (terrain and floor, vent, the lava's particles or its
+reconstructed surface, coloured by one field with one colour range over the run) and three
+widgets: a slider over the snapshots, a plane to drag and turn, and a check box that keeps only
+the slab of particles at that plane. The camera is free. ``export_html`` writes one snapshot
+as a self-contained page (vtk.js through trame): the page turns and zooms the scene, but vtk.js
+keeps neither widgets nor hidden actors, so it holds the chosen snapshot (default the last),
+sliced when a slice is asked for, with particles as round points of a fixed pixel size (vtk.js
+has no sphere splats) and the surface as its triangles.
 """
 
 from __future__ import annotations
@@ -23,9 +24,10 @@ from ..analysis.slicing import SlicePlane, default_plane
 from ..errors import LavaTaichiError, RenderError
 from ..runs.run_directory import RunDirectory
 from .render import (
-    Frame, _add_solids, _add_vent, _pyvista, add_lava, add_time, build_plotter, frame_for,
-    lava_points, readable_snapshots, run_info,
+    Frame, _add_solids, _add_vent, _pyvista, add_lava, add_surface, add_time, build_plotter,
+    frame_for, lava_points, readable_snapshots, run_info,
 )
+from .surface import lava_surface
 from .show import checked_clim, pick_snapshot
 
 
@@ -38,13 +40,15 @@ def display_problem() -> str | None:
 
 def load_run(run: str | Path, field: str | None = None, view: str = "oblique",
              window_size=(1200, 800), slice_plane: SlicePlane | None = None,
-             clim: tuple[float, float] | None = None) -> tuple[list, Frame]:
+             clim: tuple[float, float] | None = None,
+             surface: bool = False) -> tuple[list, Frame]:
     """The run's readable snapshots as (path, dataset) and one Frame over all of them, as
-    ``render`` makes it (``clim`` replaces its colour range)."""
+    ``render`` makes it (``clim`` replaces its colour range; ``surface`` draws the lava's
+    surface)."""
     directory = RunDirectory(run)
     readable, _ = readable_snapshots(directory)
     frame = frame_for([ds for _, ds in readable], field, run_info(directory), view, window_size,
-                      slice_plane)
+                      slice_plane, surface)
     if clim is not None:
         frame.clim = checked_clim(clim)
     return readable, frame
@@ -61,6 +65,7 @@ class RunViewer:
         self.plane = frame.slice_plane or default_plane(datasets[-1], 2.0 * d, frame.vent)
         self.sliced = frame.slice_plane is not None
         self.index = len(datasets) - 1
+        self.surfaces = {}  # reconstructed surfaces by snapshot, made when first shown
         self.pv = _pyvista(off_screen)
         self.plotter = self.pv.Plotter(off_screen=off_screen, window_size=list(frame.window_size),
                                        title="lava-taichi view")
@@ -88,14 +93,21 @@ class RunViewer:
         plotter.camera_position = self.frame.camera()
 
     def draw(self) -> None:
-        """Draw the current snapshot, only its slab when sliced (an empty slab draws none)."""
+        """Draw the current snapshot, only its slab when sliced (an empty slab draws none);
+        the surface, cut at the slab when sliced, where the frame asks for it."""
         ds = self.datasets[self.index]
         frame = replace(self.frame, slice_plane=self.plane if self.sliced else None)
+        if frame.surface:
+            self.plotter.remove_actor(["surface", "surface_outline"])
+            if self.index not in self.surfaces:
+                self.surfaces[self.index] = lava_surface(ds, frame.particle_diameter,
+                                                         lattice=frame.lattice)
+            add_surface(self.plotter, self.surfaces[self.index], frame, name="surface")
         try:
             positions, values = lava_points(ds, frame)
         except RenderError:  # the slab misses the lava: nothing to draw until it moves
             positions = np.zeros((0, 3))
-        if len(positions):
+        if len(positions) and (self.sliced or not frame.surface):
             add_lava(self.plotter, self.pv, positions, values, frame, name="lava")
         else:
             self.plotter.remove_actor("lava")
