@@ -20,6 +20,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 import taichi as ti
 
@@ -88,8 +89,6 @@ class LavaWindow:
         self.camera = ti.ui.Camera()
         self.field = field
         self.label, cmap = FIELDS.get(field, (field, "viridis"))
-        import matplotlib
-
         self.colour_map = matplotlib.colormaps[cmap]
         self.radius = 0.5 * scene.params.particle_diameter
         self.clim: tuple[float, float] | None = None
