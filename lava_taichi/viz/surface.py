@@ -62,8 +62,8 @@ def lava_surface(ds: xr.Dataset, particle_diameter: float | None = None, *,
 
 
 def particle_fields(ds: xr.Dataset) -> dict[str, np.ndarray]:
-    """The per-particle fields a surface carries, as they are interpolated: viscosity as
-    log10 (it spans decades: a linear mean is the stiffest particle's nearly), speed from the
+    """The per-particle fields a surface carries, as they are interpolated: viscosity as log10
+    (it spans decades: a linear mean would be nearly the stiffest particle's), speed from the
     velocity (so it stays within the particles' speeds, unlike the norm of a mean velocity)."""
     fields = {}
     for name in ("crystal_fraction", "viscosity", "age"):
