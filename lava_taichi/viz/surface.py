@@ -3,7 +3,7 @@
 The method is splashsurf's (Löschner et al., github.com/InteractiveComputerGraphics/splashsurf,
 through its Python bindings ``pysplashsurf``): each particle's density is the SPH sum
 rho_i = sum_j m W(x_i - x_j), and marching cubes (Lorensen & Cline 1987) extracts an iso-surface of
-the colour field c(x) = sum_j (m / rho_j) W(x - x_j), which is about 1 inside the lava and 0 outside.
+the colour field c(x) = sum_j (m / rho_j) W(x - x_j), about 1 inside the lava and 0 outside.
 The kernel is the solver's: the cubic spline reaching 2 d. Splashsurf gives each particle the
 volume of a cube of edge twice its radius, so a radius of d / 2 gives the solver's volume d^3.
 
