@@ -1,6 +1,7 @@
 """A study's summary dataset, ``DIR/summary.nc``: one dimension per swept parameter (or ``run``
 for zipped lists) plus ``time`` (the union of the runs' snapshot times), holding what the runs
-are compared by: the measures of analysis.footprint on every snapshot, the emitted volume and
+are compared by: the measures of analysis.footprint on every snapshot, the carapace thickness
+and tubes of its default slice (analysis.slicing.measure_structure), the emitted volume and
 the wall time so far (from diagnostics.nc), and each run's status. A run without a snapshot at a
 time, or a failed run, reads NaN there."""
 
@@ -12,10 +13,14 @@ import numpy as np
 import xarray as xr
 
 from ..analysis.footprint import UNITS, Ground, measure
+from ..analysis.slicing import measure_structure
+from ..errors import UsageError
 from ..runs.run_directory import RunDirectory, read_snapshot, write_dataset
 from ..viz.render import run_info
 
-EXTRA_UNITS = {"emitted_volume": "m3", "wall_time": "s"}
+EXTRA_UNITS = {"emitted_volume": "m3", "wall_time": "s", "carapace_thickness": "m",
+               "tube_count": "1", "largest_tube_area": "m2"}
+STRUCTURE = ("carapace_thickness", "tube_count", "largest_tube_area")
 
 
 def run_measures(path) -> dict[float, dict[str, float]]:
@@ -29,11 +34,22 @@ def run_measures(path) -> dict[float, dict[str, float]]:
     for snapshot in directory.snapshot_paths():
         ds = read_snapshot(snapshot)
         t = float(ds["time"])
-        values = measure(ds, ground, info.get("particle_diameter", ds.attrs["particle_diameter"]),
-                         info.get("vent"))
+        d = info.get("particle_diameter", ds.attrs["particle_diameter"])
+        values = measure(ds, ground, d, info.get("vent"))
         values.update(_so_far(steps, t))
+        values.update(_structure(ds, d, info.get("vent")))
         measures[t] = values
     return measures
+
+
+def _structure(ds: xr.Dataset, d: float, vent: dict | None) -> dict[str, float]:
+    """Carapace and tubes in the default slice (analysis.slicing); NaN where the slice holds
+    too little lava to tell."""
+    try:
+        found = measure_structure(ds, d, vent)
+    except UsageError:
+        return dict.fromkeys(STRUCTURE, math.nan)
+    return {name: float(found[name]) for name in STRUCTURE}
 
 
 def _so_far(steps: xr.Dataset | None, t: float) -> dict[str, float]:

@@ -128,7 +128,7 @@ def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
     """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study."""
     from .summary import write_summary
 
-    study = Study(out, spec)
+    study = Study(out, spec.typed())
     study.path.mkdir(parents=True, exist_ok=True)
     write_text(study.path / "sweep.json", json.dumps(spec.as_json(), indent=2))
     states = {run.name: study.state(run) for run in study.runs}
@@ -168,7 +168,7 @@ def _run_on_dask(study: Study, todo: list[PlannedRun], states: dict, scheduler: 
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=max(1, min(len(todo), cores // per_run)),
-                               threads_per_worker=1, processes=True, dashboard_address=None)
+                               threads_per_worker=1, processes=True, dashboard_address=":0")
     threads = per_run if scheduler is None and per_run < cores else 0
     try:
         with Client(scheduler or cluster) as client:
