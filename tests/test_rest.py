@@ -1,17 +1,24 @@
 """A pool at rest in a box stays at rest, at the rest density, and keeps its mass."""
 
 import numpy as np
+import pytest
 from helpers import pool_scene
 
 from lava_taichi.solver.simulation import Simulation
 
 
-def test_pool_at_rest_stays_at_rest():
+@pytest.fixture(scope="module")
+def viscous_pool():
     # mu = 1e6 Pa s (a viscous lava). At 1e3 Pa s the pressure iteration leaves particle-scale
     # velocity noise of ~40 mm/s that viscosity damps in proportion to mu (README, "Known limits").
     scene = pool_scene(viscosity=1e6)
     simulation = Simulation(scene)
     simulation.run(1.0)
+    return scene, simulation
+
+
+def test_pool_at_rest_stays_at_rest(viscous_pool):
+    scene, simulation = viscous_pool
     ds = simulation.dataset()
     x = ds.position.values
     speeds = np.linalg.norm(ds.velocity.values, axis=1)
@@ -32,3 +39,18 @@ def test_pool_at_rest_stays_at_rest():
     # the free surface stays where it was (no drift): top layer within a tenth of a particle
     assert abs(np.sort(x[:, 2])[-50:].mean()
                - np.sort(scene.positions[:, 2])[-50:].mean()) < 0.1 * scene.params.particle_diameter
+
+
+def test_pool_at_rest_is_still_at_every_step(viscous_pool):
+    # Every step, not only the snapshots: the lattice is 1.5 % (walls) to 12 % (corners) above
+    # rho0 beside the solids, and before the initial state was settled to rho0
+    # (Simulation._settle) the first step's density solve moved particles by up to 0.35 d in
+    # one step, 0.86 m/s at dt = 0.02 s. Settled, the fastest particle of any step is 0.3-1.7 mm/s.
+    scene, simulation = viscous_pool
+    speeds = np.array([record.max_speed for record in simulation.records])
+    assert len(speeds) >= 50
+    assert speeds.max() < 5e-3
+    assert speeds[0] < 1e-3
+    # the first step starts at rho0 everywhere, corners included (measured before any solve)
+    assert simulation.records[0].density_error_max <= scene.params.density_tolerance
+

@@ -217,13 +217,14 @@ class DFSPH:
         iterations."""
         self._warm_start(n, dt)
 
-    def solve_density(self, n: int, dt: float) -> tuple[int, bool]:
-        """Iterate the constant-density solve (after ``warm_start_density``); return the
-        iterations and whether the mean density error met its tolerance."""
+    def solve_density(self, n: int, dt: float, tolerance: float | None = None) -> tuple[int, bool]:
+        """Iterate the constant-density solve (after ``warm_start_density``) until the mean
+        density error is below ``tolerance`` (default ``density_tolerance``); return the
+        iterations and whether it met it."""
         c = self.config
-        iterations = self._iterate(self._density_chunk, n, dt, c.density_tolerance,
-                                   c.max_density_iterations)
-        return iterations, self.remaining_error(n) <= c.density_tolerance
+        tolerance = c.density_tolerance if tolerance is None else tolerance
+        iterations = self._iterate(self._density_chunk, n, dt, tolerance, c.max_density_iterations)
+        return iterations, self.remaining_error(n) <= tolerance
 
     def _iterate(self, chunk, n: int, dt: float, tolerance: float, max_iterations: int) -> int:
         self.active[None] = 1

@@ -1,7 +1,8 @@
 """Explicit parts of the step: gravity, the inflow of vents, advection (eq. 9), keeping
 particles out of solids (boundary.py: the approach limit, then push-out), marking those that
 left the domain, and the per-step reductions (max speed, kinetic energy, the first non-finite
-particle, and before particles move the fastest one, for the blow-up guard)."""
+particle, and before particles move the fastest one, for the blow-up guard); and the
+displacement that settles the initial state."""
 
 import math
 
@@ -91,6 +92,16 @@ class Motion:
         particles move: what a step is about to do."""
         self._fastest(n)
         return float(self.fastest_speed[None]), int(self.fastest_index[None]), float(self.top[None])
+
+    @ti.kernel
+    def displace(self, n: ti.i32, dt: float):
+        """x += dt v with the approach to solids limited, and nothing else: no time passes, no
+        particle is released or removed (the settling of the initial state, simulation.py)."""
+        for i in range(n):
+            if not self.state.is_held(i):
+                self.boundary.limit_approach(i, dt)
+                self.state.x[i] += dt * self.state.v[i]
+                self.boundary.push_out(i)
 
     @ti.kernel
     def add_gravity(self, n: ti.i32, dt: float):

@@ -61,6 +61,9 @@ SPEED_BOUND_FACTOR = 2.0
 # the dam break's toe up and shortened its front by 1.5 % (d = 0.05 m); a quarter moved it by
 # less than its repeat noise.
 CONTACT_LAYERS = 0.25
+# Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
+# on the resting pools and the dam-break columns measured (d = 0.05-0.1 m); the rest is a margin.
+SETTLE_PASSES = 8
 
 
 @dataclass
@@ -131,6 +134,7 @@ class Simulation:
             return
         if len(scene.positions):
             self._add(scene.positions, scene.velocities)
+            self._settle()
         self._max_speed = float(np.linalg.norm(scene.velocities, axis=1).max(initial=0.0))
         self._emit()
 
@@ -176,6 +180,39 @@ class Simulation:
         added = self.state.add(positions, velocities, self.params.viscosity)
         self.rheology.initialize(added.start, added.stop)
         return added
+
+    def _settle(self) -> None:
+        """Move the scene's initial fluid to the rest density before the first step.
+
+        A lattice is not at rest beside a solid: its kernel sum plus the solid's analytic volume
+        rho0 psi (the quadrature of a lattice against an exact integral) puts the layer on a wall
+        1.5 % above rho0, a box edge 6.7 % and a corner 12 % (bcc, any d). The first step's
+        density solve removes that excess by moving particles up to 0.35 d, and as a velocity
+        over one step that is 0.35 d / dt: 0.86 m/s at d = 0.05 m and dt = 0.02 s in a pool at
+        rest, at any viscosity, since the pressure acts after the viscosity solve. So, before
+        any time passes, each pass measures the density (solids included) and, while a
+        particle's excess is above ``density_tolerance``, runs the constant-density solve from
+        rest (eq. 6 at v = 0) until the excesses sum to less than that, so that none is left
+        above it, and applies the velocity it gives as a displacement, x += dt v (the approach
+        to solids limited as in a step); the velocities are then the scene's again and the
+        pressure starts from zero. (Stopping on the mean excess, as a step does, left a corner
+        at 9e-4, which the next step's solve moved at 10 mm/s.)"""
+        p, n = self.params, self.state.n
+        solver = self.pressure_solver
+        velocities = self.state.v.to_numpy()
+        for _ in range(SETTLE_PASSES):
+            self.grid.sort(self.state.x, self.state.alive, n)
+            self.grid.build(self.state.x, n)
+            self.boundary.compute(n)
+            solver.compute_density_and_factor(n)
+            if float(solver.excess_max[None]) <= p.density_tolerance:
+                break
+            self.state.v.fill(0.0)
+            solver.pressure.fill(0.0)
+            solver.solve_density(n, p.max_time_step, tolerance=p.density_tolerance / n)
+            self.motion.displace(n, p.max_time_step)
+        self.state.v.from_numpy(velocities)
+        self.pressure_solver.pressure.fill(0.0)
 
     def _emit(self) -> None:
         """Add the layers that have entered the vents' conduits by now (setup/vents.py)."""
