@@ -81,7 +81,7 @@ def test_run_with_view_refreshes_every_n_steps_into_a_png(simulation, tmp_path, 
     draw = live.refresh
     monkeypatch.setattr(live, "refresh", lambda ds: (refreshes.append(simulation.steps), draw(ds)))
     start = simulation.steps
-    simulation.run(simulation.time + 0.05, on_step=steps.append, view=live)
+    simulation.run(simulation.time + 0.12, on_step=steps.append, view=live)  # dt <= 0.02 s
     assert len(steps) >= 4
     assert refreshes == [start + k for k in range(2, len(steps) + 1, 2)]
     assert lava_pixels(np.asarray(Image.open(tmp_path / "live.png"))) > 0.02
