@@ -4,9 +4,9 @@ Everything is measured on one snapshot against the ground of its run (the terrai
 and the upward-facing planes of ``solids.json``):
 
 * lava volume: particles times their volume d^3 (discretization.py);
-* run-out: the farthest particle from the vent along the steepest descent of the ground at the
-  vent (sampled on a ring of two vent radii, so a rough cell does not set it), or the farthest
-  particle in any direction where the ground around the vent is flat (a crater floor, a plane);
+* run-out: the horizontal distance from the vent to the farthest lava. On a flank that is down
+  the steepest descent; in a crater it is wherever the lava reaches (the local gradient at the
+  vent points elsewhere: on model 3 it points north, and the lava runs 9.8 m south);
 * covered area: the ground cells of two particle diameters that hold lava (a single sparse
   layer leaves no holes at that size; the perimeter adds about one cell width);
 * thickness: a particle's top (centre + d/2) above the ground under it, at its largest;
@@ -22,8 +22,6 @@ import numpy as np
 import xarray as xr
 
 from ..setup.terrain import Heightfield
-
-FLAT_SLOPE = 0.01  # mean gradient below which the ground at the vent has no downhill direction
 
 
 class Ground:
@@ -53,15 +51,6 @@ class Ground:
                            / normal[2])
         return np.max(heights, axis=0)
 
-    def downhill(self, x: float, y: float, radius: float) -> np.ndarray | None:
-        """Unit horizontal vector of steepest descent around (x, y), or None where flat."""
-        angles = np.linspace(0.0, 2 * np.pi, 36, endpoint=False)
-        ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-        drop = self.height(x, y) - self.height(x + radius * ring[:, 0], y + radius * ring[:, 1])
-        direction = (drop[:, None] * ring).mean(axis=0) * 2.0 / radius  # mean -grad z
-        slope = float(np.linalg.norm(direction))
-        return None if slope < FLAT_SLOPE else direction / slope
-
 
 def measure(ds: xr.Dataset, ground: Ground, particle_diameter: float,
             vent: dict | None = None) -> dict[str, float]:
@@ -70,21 +59,18 @@ def measure(ds: xr.Dataset, ground: Ground, particle_diameter: float,
     positions = ds["position"].values
     count = len(positions)
     result = {"lava_volume": count * d**3, "particles": float(count)}
-    empty = dict.fromkeys(("run_out", "covered_area", "max_thickness", "dome_height",
-                           "dome_radius"), math.nan if count == 0 else 0.0)
     if count == 0:
+        empty = dict.fromkeys(("run_out", "covered_area", "max_thickness", "dome_height",
+                               "dome_radius"), math.nan)
         return {**result, **empty, **_rheology(ds)}
     centre = np.array([vent["x"], vent["y"]]) if vent else positions[:, :2].mean(axis=0)
-    offset = positions[:, :2] - centre
-    radius = max(2.0 * vent["radius"], 5 * d) if vent else 5 * d
-    downhill = ground.downhill(*centre, radius)
-    run_out = offset @ downhill if downhill is not None else np.linalg.norm(offset, axis=1)
+    run_out = np.linalg.norm(positions[:, :2] - centre, axis=1)
     cell = 2.0 * d
     cells = np.unique(np.floor(positions[:, :2] / cell).astype(np.int64), axis=0)
     area = len(cells) * cell**2
     top = positions[:, 2] + 0.5 * d
     thickness = top - ground.height(positions[:, 0], positions[:, 1])
-    result.update(run_out=float(max(run_out.max(), 0.0)), covered_area=float(area),
+    result.update(run_out=float(run_out.max()), covered_area=float(area),
                   max_thickness=float(thickness.max()),
                   dome_height=float(top.max() - ground.height(*centre)),
                   dome_radius=float(math.sqrt(area / math.pi)))
