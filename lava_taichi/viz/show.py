@@ -77,14 +77,12 @@ def in_notebook() -> bool:
 
 
 def interactive_notebook() -> bool:
-    """In a Jupyter kernel and with trame's pyvista backend installed."""
-    if not in_notebook():
-        return False
-    try:
-        import trame_pyvista  # noqa: F401  (pyvista's trame backend)
-    except ImportError:
-        return False
-    return True
+    """In a Jupyter kernel, with pyvista's trame backend and the widget it draws in a notebook
+    installed (``pip install 'lava_taichi[notebook]'``: trame-pyvista's jupyter extra)."""
+    from importlib.util import find_spec
+
+    return in_notebook() and all(find_spec(name) is not None
+                                 for name in ("trame_pyvista", "anywidget"))
 
 
 def _snapshot_of(source, snapshot: int | None, time: float | None):
