@@ -5,8 +5,13 @@
 * a resting pool for 10^4 steps (mu = 1e6 Pa s): kinetic energy and free-surface height over
   time (no drift, no energy gain);
 * the dam break column at every viscosity 1e2 ... 1e12 Pa s for 300 steps: no NaN, bounded
-  speed, solver iterations and retries (the viscosity jump of 1e8 is in tests/test_stress.py).
-Writes benchmarks/results/stress.json and stress.png and prints a summary.
+  speed, solver iterations and retries (the viscosity jump of 1e8 is in tests/test_stress.py);
+* the same resting pool at mu = 1e3 and 1e6 Pa s for 3 s: the fastest particle of every step
+  (the first step's, and the median and peak over the second half), and the mean vertical
+  velocity over the second half of the layer on the side walls and of the lava a support radius
+  away from them (a circulation, when they differ in sign).
+Writes benchmarks/results/stress.json and stress.png and prints a summary;
+``--rest-only`` runs only the last part and prints it.
 """
 
 import argparse
@@ -38,6 +43,36 @@ def quiescent(steps: int) -> dict:
             "final_energy": energies[-1], "max_surface_drift": float(np.abs(tops).max()),
             "max_speed": float(simulation.records[-1].max_speed),
             "energy_every_100_steps": energies[::100], "surface_drift_every_100_steps": tops}
+
+
+def resting_noise(viscosity: float, end_time: float = 3.0) -> dict:
+    """The fastest particle of every step of the resting pool, and its mean circulation."""
+    script = lt.load_script(ROOT / "scenes" / "resting_pool.py")
+    params = lt.resolve(script.PARAMETERS, {"viscosity": viscosity})
+    scene = script.build(params)
+    simulation = lt.Simulation(scene)
+
+    def by_id():
+        ds = simulation.dataset()
+        return ds.position.values[np.argsort(ds.id.values)]
+
+    simulation.run(0.5 * end_time)
+    start = by_id()
+    simulation.run(end_time)
+    mean_velocity = (by_id() - start) / (0.5 * end_time)
+    records = simulation.records
+    late = np.array([r.max_speed for r in records if r.time > 0.5 * end_time])
+    d = params.particle_diameter
+    half = max(abs(plane.point[0]) for plane in scene.planes)  # the box's inner half-width
+    to_side = half - np.abs(start[:, :2]).max(axis=1)
+    below_top = start[:, 2] < start[:, 2].max() - 2 * d
+    wall, inside = (to_side < 0.6 * d) & below_top, (to_side > 2 * d) & below_top
+    return {"viscosity": viscosity, "particles": simulation.particle_count, "steps": len(records),
+            "first_step_max_speed": records[0].max_speed,
+            "median_step_max_speed": float(np.median(late)), "peak_step_max_speed": float(late.max()),
+            "wall_layer_mean_vz": float(mean_velocity[wall, 2].mean()),
+            "interior_mean_vz": float(mean_velocity[inside, 2].mean()),
+            "rms_mean_speed": float(np.sqrt((mean_velocity**2).sum(axis=1).mean()))}
 
 
 def plot(result: dict, path: Path) -> None:
@@ -87,13 +122,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=10000)
+    parser.add_argument("--rest-only", action="store_true",
+                        help="only the resting pool's fastest speeds at 1e3 and 1e6 Pa s, printed")
     args = parser.parse_args()
-    result = {"quiescent_pool": quiescent(args.steps), "viscosity_range": viscosity_range()}
+    rest = [resting_noise(mu) for mu in (1e3, 1e6)]
+    if args.rest_only:
+        print(json.dumps(rest, indent=2))
+        return
+    result = {"quiescent_pool": quiescent(args.steps), "viscosity_range": viscosity_range(),
+              "resting_noise": rest}
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "stress.json").write_text(json.dumps(result, indent=2))
     plot(result, out / "stress.png")
-    print(json.dumps(result["quiescent_pool"], indent=2))
+    print(json.dumps({"quiescent_pool": {k: v for k, v in result["quiescent_pool"].items()
+                                         if "every" not in k}, "resting_noise": rest}, indent=2))
 
 
 if __name__ == "__main__":
