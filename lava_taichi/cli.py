@@ -110,6 +110,9 @@ def _slice(args) -> int:
         raise RunDirectoryError(f"{directory.path} holds no snapshots")
     path = paths[-1] if args.snapshot is None else directory.snapshots / f"{args.snapshot:06d}.nc"
     ds = read_snapshot(path)
+    if args.min_contrast is not None and args.threshold is not None:
+        raise UsageError("--min-contrast is the noise floor of the contrast rule; a fixed "
+                         "--threshold has none")
     plane = _slice_plane(args, ds)
     result = analyse(ds, plane, args.field or default_field(ds), args.threshold,
                      directory.params()["particle_diameter"]["value"],
@@ -201,7 +204,11 @@ def _sweep(args) -> int:
     for run, state in zip(study.runs, states):
         if state == "failed":
             print(f"  {run.name}: {study.status()[run.name].get('error', '')}")
-    return 1 if "failed" in states else 0
+    unfinished = [state for state in states if state != "done"]
+    if unfinished and "failed" not in unfinished:
+        print(f"{len(unfinished)} runs unfinished (interrupted): run the same sweep again to "
+              "resume them")
+    return 0 if not unfinished else 1
 
 
 def _montage(args) -> int:

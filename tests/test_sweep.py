@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 
+import imageio.v2 as imageio
 import numpy as np
 import pytest
 import xarray as xr
@@ -59,6 +60,16 @@ def test_grid_sweep_writes_runs_and_a_summary_that_matches_them(tmp_path):
     assert json.loads((out / "status.json").read_text()) == status
     assert {run.name: (study.run_path(run) / "log.txt").read_text()
             for run in study.runs} == logs
+
+    tiles = {}
+    for field in ("speed", "viscosity"):  # a second montage draws its own field, not old tiles
+        assert cli.main(["montage", str(out), "--field", field, "--no-movie", "--quiet",
+                         "--size", "240x160"]) == 0
+        tiles[field] = imageio.imread(out / "montage" / "tiles" / study.runs[0].name /
+                                      "000002.png")
+        assert tiles[field].shape[:2] == (160, 240) and tiles[field].std() > 5
+    assert (out / "montage" / "montage_0.04s.png").is_file()
+    assert not np.array_equal(tiles["speed"], tiles["viscosity"])
 
 
 def test_a_failed_run_is_recorded_and_the_others_finish(tmp_path):

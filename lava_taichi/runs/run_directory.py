@@ -63,7 +63,8 @@ class RunDirectory:
             raise RunDirectoryError(
                 f"{self.path} already holds the snapshots of a run; choose another --out or "
                 "continue it with --resume")
-        self.snapshots.mkdir(parents=True, exist_ok=True)
+        if params is not None:  # a run writes here; reading a folder creates nothing
+            self.snapshots.mkdir(parents=True, exist_ok=True)
         if params is not None and not resume:
             write_text(self.path / "params.json",
                        json.dumps(params.as_json(), indent=2, sort_keys=True))

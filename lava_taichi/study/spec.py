@@ -61,7 +61,12 @@ class SweepSpec:
             declared = declarations[name]
             axes[name] = tuple(declared.parse(v) if isinstance(v, str) else declared.validate(v)
                                for v in values)
-        return SweepSpec(self.scene, axes, self.zipped, self.fixed, self.preset)
+        typed = SweepSpec(self.scene.resolve(), axes, self.zipped, self.fixed, self.preset)
+        names = [run_name(p) for p in typed.points()]
+        if len(set(names)) != len(names):
+            raise UsageError(f"two runs of the sweep would share a folder name ({names}): "
+                             "give values that differ in their first 6 digits")
+        return typed
 
     def points(self) -> list[dict]:
         """The swept values of every run, in order (the grid's last axis varies fastest)."""
@@ -94,14 +99,12 @@ class SweepSpec:
 
 
 def run_name(point: dict) -> str:
-    """A run directory's name from its swept values, e.g. ``viscosity=1e+05__yield_stress=10``."""
+    """A run directory's name from its swept values, e.g. ``viscosity=1e+06__pool_depth=0.3``."""
     return "__".join(f"{name}={_text(value)}" for name, value in point.items())
 
 
 def _text(value) -> str:
-    if isinstance(value, float):
-        return f"{value:g}" if value == 0 or 1e-3 <= abs(value) < 1e4 else f"{value:.6g}"
-    return str(value).replace("/", "_")
+    return f"{value:g}" if isinstance(value, float) else str(value).replace("/", "_")
 
 
 def parse_values(item: str, option: str) -> tuple[str, tuple]:
@@ -117,9 +120,12 @@ def from_command_line(scene: str, grid: list[str], zipped: list[str], fixed: lis
     if grid and zipped:
         raise UsageError("give --grid or --zip, not both")
     items = grid or zipped
-    axes = dict(parse_values(item, "--zip" if zipped else "--grid") for item in items)
-    if len(axes) != len(items):
-        raise UsageError("a parameter is swept twice")
+    pairs = [parse_values(item, "--zip" if zipped else "--grid") for item in items]
+    names = [name for name, _ in pairs]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise UsageError(f"{', '.join(twice)} is swept twice")
+    axes = dict(pairs)
     return SweepSpec(Path(scene).resolve(), axes, bool(zipped),
                      parameters.parse_assignments(fixed), preset).typed()
 
@@ -136,24 +142,29 @@ def from_file(path: str | Path, fixed: list[str] | None = None) -> SweepSpec:
         raise UsageError(f"sweep file {path} needs a scene, and a [grid] or a [zip] table "
                          f"(keys allowed: scene, preset, grid, zip, set); unknown: "
                          f"{', '.join(sorted(unknown)) or 'none'}")
+    if not isinstance(info["scene"], str):
+        raise UsageError(f"sweep file {path}: scene must be the path of a scene script")
     scene = Path(info["scene"])
     if not scene.is_absolute():
         scene = (path.parent / scene).resolve()
     axes = info.get("grid", info.get("zip"))
+    for table in ("grid", "zip", "set"):
+        if not isinstance(info.get(table, {}), dict):
+            raise UsageError(f"sweep file {path}: [{table}] must be a table of NAME = VALUE")
     for name, values in axes.items():
         if not isinstance(values, list):
             raise UsageError(f"sweep file {path}: {name} must be a list of values")
-    fixed_values = {k: _toml_text(v) for k, v in info.get("set", {}).items()}
+    fixed_values = {k: _toml_text(k, v) for k, v in info.get("set", {}).items()}
     fixed_values.update(parameters.parse_assignments(fixed or []))
     return SweepSpec(scene, {k: tuple(v) for k, v in axes.items()}, "zip" in info, fixed_values,
                      info.get("preset")).typed()
 
 
-def _toml_text(value) -> str:
+def _toml_text(name: str, value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float) and not math.isfinite(value):
-        raise UsageError(f"sweep file: {value} is not a parameter value")
+        raise UsageError(f"sweep file: {name} = {value} is not a parameter value")
     return str(value)
 
 

@@ -3,7 +3,8 @@ for zipped lists) plus ``time`` (the union of the runs' snapshot times), holding
 are compared by: the measures of analysis.footprint on every snapshot, the carapace thickness
 and tubes of its default slice (analysis.slicing.measure_structure), the emitted volume and
 the wall time so far (from diagnostics.nc), and each run's status. A run without a snapshot at a
-time, or a failed run, reads NaN there."""
+time reads NaN there; the snapshots a failed or interrupted run did write are measured (its
+status says how it ended)."""
 
 from __future__ import annotations
 
@@ -55,7 +56,8 @@ def _structure(ds: xr.Dataset, d: float, vent: dict | None) -> dict[str, float]:
 def _so_far(steps: xr.Dataset | None, t: float) -> dict[str, float]:
     """Emitted volume at time t and the wall time spent stepping up to it."""
     if steps is None or steps.sizes["step"] == 0:
-        return {"emitted_volume": 0.0 if t == 0 else math.nan, "wall_time": 0.0}
+        return {"emitted_volume": 0.0 if t == 0 else math.nan,
+                "wall_time": 0.0 if t == 0 else math.nan}
     reached = steps.time.values <= t * (1 + 1e-9) + 1e-12
     if not reached.any():
         return {"emitted_volume": 0.0, "wall_time": 0.0}

@@ -17,8 +17,10 @@ not fight over the cores.
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -32,7 +34,9 @@ from ..runs.run_directory import RunDirectory, snapshot_times, write_text
 from .spec import SweepSpec, run_name, same_study
 
 
-RUN_INTERRUPTED = 130  # the exit status of ``lava-taichi run`` stopped by SIGINT or SIGTERM
+# exit statuses of a run stopped by SIGINT or SIGTERM: after its checkpoint (``lava-taichi run``
+# says 130), or before its handlers were set (killed while Taichi starts)
+INTERRUPTED = (130, -signal.SIGINT, -signal.SIGTERM)
 
 
 @dataclass(frozen=True)
@@ -47,7 +51,7 @@ class Study:
     """A sweep folder: its spec, its runs and their states."""
 
     def __init__(self, out: str | Path, spec: SweepSpec | None = None):
-        self.path = Path(out)
+        self.path = Path(out).resolve()  # workers elsewhere read the same absolute paths
         recorded = self.path / "sweep.json"
         if spec is None:
             if not recorded.is_file():
@@ -112,13 +116,16 @@ def execute(arguments: list[str], log: str) -> dict:
     with open(log, "a") as stream:
         stream.write(f"$ python {' '.join(arguments)}\n")
         stream.flush()
+        begin = stream.tell()
         completed = subprocess.run([sys.executable, *arguments], stdout=stream,
                                    stderr=subprocess.STDOUT)
     result = {"returncode": completed.returncode, "wall_time": time.perf_counter() - started}
     if completed.returncode != 0:
-        lines = [line.strip() for line in Path(log).read_text().splitlines() if line.strip()]
+        with open(log) as stream:  # this attempt's output only
+            stream.seek(begin)
+            lines = [line.strip() for line in stream if line.strip()]
         errors = [line for line in lines if "error" in line.lower()]
-        result["error"] = (errors or lines or ["no output"])[-1]
+        result["error"] = (errors or lines or [f"exit status {completed.returncode}"])[-1]
     return result
 
 
@@ -128,9 +135,16 @@ def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
     """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study."""
     from .summary import write_summary
 
+    cores = os.cpu_count() or 1
+    if cores_per_run is not None and scheduler is not None:
+        raise UsageError("--cores-per-run sizes the LocalCluster; with --scheduler the cluster's "
+                         "workers set their own threads")
+    if cores_per_run is not None and not 1 <= cores_per_run <= cores:
+        raise UsageError(f"--cores-per-run must be between 1 and {cores} (this machine's cores), "
+                         f"got {cores_per_run}")
     study = Study(out, spec.typed())
     study.path.mkdir(parents=True, exist_ok=True)
-    write_text(study.path / "sweep.json", json.dumps(spec.as_json(), indent=2))
+    write_text(study.path / "sweep.json", json.dumps(study.spec.as_json(), indent=2))
     states = {run.name: study.state(run) for run in study.runs}
     todo = [run for run in study.runs
             if states[run.name] in ("new", "stale", "interrupted")
@@ -161,9 +175,6 @@ def _run_on_dask(study: Study, todo: list[PlannedRun], states: dict, scheduler: 
     from distributed import Client, LocalCluster, as_completed
 
     cores = os.cpu_count() or 1
-    if cores_per_run is not None and not 1 <= cores_per_run <= cores:
-        raise UsageError(f"--cores-per-run must be between 1 and {cores} (this machine's cores), "
-                         f"got {cores_per_run}")
     per_run = cores_per_run or cores
     cluster = None
     if scheduler is None:
@@ -189,7 +200,7 @@ def _outcome(study: Study, run: PlannedRun, returncode: int) -> str:
     """done; interrupted (stopped by a signal after a checkpoint: resumed next time); or failed."""
     if returncode == 0 and study.state(run) == "done":
         return "done"
-    return "interrupted" if returncode == RUN_INTERRUPTED else "failed"
+    return "interrupted" if returncode in INTERRUPTED else "failed"
 
 
 def _collect(study: Study, futures: dict, completed, client, progress: bool) -> None:
@@ -197,7 +208,11 @@ def _collect(study: Study, futures: dict, completed, client, progress: bool) -> 
     with tqdm(total=len(futures), unit="run", disable=not progress, desc="sweep") as bar:
         for future in completed:
             run = futures[future]
-            result = future.result()
+            try:
+                result = future.result()
+            except Exception as error:  # a worker lost or a task that could not start
+                result = {"returncode": -1, "wall_time": math.nan,
+                          "error": f"the Dask task failed: {type(error).__name__}: {error}"}
             entry = {"status": _outcome(study, run, result["returncode"]),
                      "wall_time": result["wall_time"]}
             if entry["status"] != "done":

@@ -1,9 +1,11 @@
 """A study's montage: one labelled render per run in a grid (rows: the first swept parameter,
 columns: the second; zipped or longer studies wrap), as a PNG at one time and as an MP4 over
-time. Every tile shares one colour range and one camera, so the runs compare at a glance."""
+time. Every tile shares one colour range and one camera, so the runs compare at a glance; each
+draws its own run's ground, vent and particle size."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -34,8 +36,10 @@ def montage(sweep: str | Path, time: float | None = None, field: str | None = No
     datasets = {path: read_snapshot(path) for pick in picks.values() for path in pick.values()
                 if path is not None}
     first = next(run for run in study.runs if snapshots[run.name])
-    frame = frame_for(list(datasets.values()), field, run_info(RunDirectory(study.run_path(first))),
-                      window_size=tile_size)
+    shared = frame_for(list(datasets.values()), field,
+                       run_info(RunDirectory(study.run_path(first))), window_size=tile_size)
+    frames = {run.name: _frame_of(shared, study.run_path(run)) for run in study.runs
+              if snapshots[run.name]}
     tiles = out / "tiles"
     labels = _labels(study)
     composed = {}
@@ -46,19 +50,28 @@ def montage(sweep: str | Path, time: float | None = None, field: str | None = No
             if path is None:
                 images.append(None)
                 continue
-            tile = tiles / run.name / f"{path.stem}.png"
-            if not tile.is_file():
-                render_dataset(datasets[path], frame, tile)
+            tile = tiles / run.name / f"{path.stem}.png"  # drawn anew: field, size, range change
+            render_dataset(datasets[path], frames[run.name], tile)
             images.append(tile)
-        composed[t] = _compose(study, images, labels, out / "frames" / f"t{t:012.1f}.png",
-                               f"{frame.field}, t = {t:g} s")
+        name = f"{times.index(t):06d}" if t in times else f"at_{t:g}s"  # in time order
+        composed[t] = _compose(study, images, labels, out / "frames" / f"{name}.png",
+                               f"{shared.field}, t = {t:g} s")
     image = out / f"montage_{at:g}s.png"
     image.parent.mkdir(parents=True, exist_ok=True)
     image.write_bytes(composed[at].read_bytes())
-    result = {"image": str(image), "field": frame.field, "clim": frame.clim}
+    result = {"image": str(image), "field": shared.field, "clim": shared.clim}
     if movie and len(times) > 1:
         result["movie"] = str(write_movie([composed[t] for t in times], out / "movie"))
     return result
+
+
+def _frame_of(shared, path: Path):
+    """The shared colour range and camera, with this run's own solids, vent and diameter."""
+    info = run_info(RunDirectory(path))
+    return dataclasses.replace(shared, planes=info.get("planes", []), terrain=info.get("terrain"),
+                               vent=info.get("vent"),
+                               particle_diameter=info.get("particle_diameter",
+                                                          shared.particle_diameter))
 
 
 def _snapshots(path: Path) -> dict[float, Path]:

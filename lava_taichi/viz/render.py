@@ -59,6 +59,9 @@ def surface_values(mesh, name: str) -> np.ndarray:
     per particle (log10 viscosity, height from the vertices)."""
     if name == "height":
         return mesh.points[:, 2]
+    if name not in mesh.point_data:
+        raise RenderError(f"the lava's surface has no field {name!r}; it has: "
+                          f"{', '.join(sorted(set(mesh.point_data) | {'height'}))}")
     values = mesh.point_data[name]
     return np.log10(values) if name == "viscosity" else values
 
