@@ -9,8 +9,9 @@ from lava_taichi.solver.simulation import Simulation
 
 @pytest.fixture(scope="module")
 def viscous_pool():
-    # mu = 1e6 Pa s (a viscous lava). At 1e3 Pa s the pressure iteration leaves particle-scale
-    # velocity noise of ~40 mm/s that viscosity damps in proportion to mu (README, "Known limits").
+    # mu = 1e6 Pa s (a viscous lava). At 1e3 Pa s the pool keeps a slow circulation, up the walls
+    # at ~16 mm/s and down the middle, fastest particle ~43 mm/s: the viscosity solve, before the
+    # density solve, carries part of the pool's weight (README, "Known limits").
     scene = pool_scene(viscosity=1e6)
     simulation = Simulation(scene)
     simulation.run(1.0)
