@@ -216,7 +216,7 @@ def _montage(args) -> int:
 
     width, height = _numbers(args.size.lower(), "--size", "x", 2, int)
     result = montage(args.sweep, args.time, args.field, args.out, (width, height),
-                     movie=not args.no_movie, progress=not args.quiet)
+                     movie=not args.no_movie, progress=not args.quiet, view=args.view)
     print(f"montage {result['image']}" + (f"; movie {result['movie']}" if "movie" in result else ""))
     return 0
 
@@ -334,6 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     montage.add_argument("--field", help="colouring field, as for render")
     montage.add_argument("--out", help="output folder (default DIR/montage)")
     montage.add_argument("--size", default="600x400", help="size of one tile WIDTHxHEIGHT")
+    montage.add_argument("--view", default="oblique", help="oblique, top or side")
     montage.add_argument("--no-movie", action="store_true", help="the image at --time only")
     montage.add_argument("--quiet", action="store_true")
     montage.set_defaults(handler=_montage)

@@ -20,7 +20,7 @@ from .render import frame_for, render_dataset, run_info, write_movie
 
 def montage(sweep: str | Path, time: float | None = None, field: str | None = None,
             out: str | Path | None = None, tile_size=(600, 400), movie: bool = True,
-            progress: bool = True) -> dict:
+            progress: bool = True, view: str = "oblique") -> dict:
     """Write DIR/montage/montage_T.png (and movie.mp4 over every snapshot time)."""
     from tqdm import tqdm
 
@@ -37,7 +37,8 @@ def montage(sweep: str | Path, time: float | None = None, field: str | None = No
                 if path is not None}
     first = next(run for run in study.runs if snapshots[run.name])
     shared = frame_for(list(datasets.values()), field,
-                       run_info(RunDirectory(study.run_path(first))), window_size=tile_size)
+                       run_info(RunDirectory(study.run_path(first))), view=view,
+                       window_size=tile_size)
     frames = {run.name: _frame_of(shared, study.run_path(run)) for run in study.runs
               if snapshots[run.name]}
     tiles = out / "tiles"
@@ -106,6 +107,8 @@ def _grid_shape(study: Study) -> tuple[int, int]:
     if not study.spec.zipped and len(sizes) == 2:
         return sizes[0], sizes[1]
     count = len(study.runs)
+    if len(sizes) == 1 and count <= 5:
+        return 1, count
     columns = sizes[-1] if not study.spec.zipped and len(sizes) > 2 else math.ceil(math.sqrt(count))
     return math.ceil(count / columns), columns
 
