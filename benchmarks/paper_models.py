@@ -7,8 +7,8 @@ Reads each sweep folder's summary.nc (made by ``lava-taichi sweep``, commands in
 writes benchmarks/results/paper_models.json and paper_models.png: for model 3 (mu* = 1e2 .. 1e5
 Pa s) the dome height, radius, run-out, crystal fraction and carapace thickness at the paper's
 snapshot times (1, 8, 25, 32, 36 h); for model 1 (mu = 1e3, 1e5, 1e7 Pa s) and model 2 (alpha =
-10, 100, 500 Pa) the run-out, covered area and maximum thickness against time. Prints the
-README tables. A sweep that is missing or unfinished is reported as such and skipped.
+10, 100, 500 Pa) the run-out, covered area and maximum thickness against time, and for model
+2 whether the lava splits into streams (``streams``). Prints the README tables. A sweep that is missing or unfinished is reported as such and skipped.
 """
 
 import argparse
@@ -23,6 +23,34 @@ from lava_taichi.viz.figures import pyplot, save
 ROOT = Path(__file__).resolve().parents[1]
 MODEL3_HOURS = (1, 8, 25, 32, 36)
 FLANK_TIMES = (250, 500, 1000, 1500, 2000)
+
+
+def streams(folder: Path, run: str, time: float) -> dict:
+    """How many separate streams the lava forms across its main flow direction: in bands 4 d
+    long down the flow, groups of lava more than 3 d apart across it, each with a tenth of the
+    band's particles at least (so stray particles of a thin sheet are none), are separate
+    streams; the most streams of any band, and where it lies (down the flow from the vent)."""
+    from lava_taichi.runs.run_directory import RunDirectory, read_snapshot
+    from lava_taichi.viz.render import run_info
+
+    directory = RunDirectory(folder / "runs" / run)
+    snapshot = next(read_snapshot(p) for p in directory.snapshot_paths()
+                    if np.isclose(float(read_snapshot(p)["time"]), time))
+    info = run_info(directory)
+    d, vent = info["particle_diameter"], info["vent"]
+    xy = snapshot.position.values[:, :2] - (vent["x"], vent["y"])
+    flow = np.linalg.eigh(np.cov(xy.T))[1][:, -1]
+    along, across = xy @ flow, xy @ np.array([-flow[1], flow[0]])
+    if np.median(along) < 0:
+        along = -along
+    best = {"streams": 1, "at": 0.0}
+    for start in np.arange(0.0, along.max(), 4 * d):
+        band = np.sort(across[(along >= start) & (along < start + 4 * d)])
+        groups = np.split(band, np.flatnonzero(np.diff(band) > 3 * d) + 1) if len(band) else []
+        count = sum(len(g) >= max(3, 0.1 * len(band)) for g in groups)
+        if count > best["streams"]:
+            best = {"streams": count, "at": float(start + 2 * d)}
+    return best
 
 
 def open_summary(folder: Path):
@@ -83,6 +111,11 @@ def main() -> None:
         results[name] = rows(summary, axis, times, variables, scale)
         print(f"\n{name} ({folder}):\n")
         print(markdown(results[name], axis, variables, label, scale))
+        if name == "model2":
+            results["model2_streams"] = {
+                f"{value:g}": streams(folder, f"{axis}={value:g}", FLANK_TIMES[-1])
+                for value in summary[axis].values if str(summary.status.sel({axis: value}).values) == "done"}
+            print(f"\nstreams at {FLANK_TIMES[-1]} s:", results["model2_streams"])
     out = ROOT / "benchmarks" / "results"
     (out / "paper_models.json").write_text(json.dumps(results, indent=2))
     plot(summaries, out / "paper_models.png")
