@@ -2,8 +2,8 @@
 
 The box's inner width is ``box_size`` rounded to a whole number of lattice layers, so the
 lattice fills it without gaps at the walls; the pool is ``pool_depth`` deep. At mu = 1e6 Pa s
-(the default) the fastest particle of a snapshot stays under 1 mm/s (tests/test_rest.py,
-benchmarks/stress.py).
+(the default) the fastest particle of a snapshot stays under 1 mm/s, and of every step, the
+first included, under 5 mm/s (tests/test_rest.py, benchmarks/stress.py).
 """
 
 from lava_taichi.parameters import declare
