@@ -1,17 +1,16 @@
 """Renders, slices, carapace analysis and VTK export, on synthetic snapshots (no Taichi)."""
 
-import json
 
 import numpy as np
 import pytest
 import xarray as xr
 
 from lava_taichi.analysis.slicing import SlicePlane, analyse, slab_mask
-from lava_taichi.parameters import resolve
 from lava_taichi.runs.export import export_vtk
-from lava_taichi.runs.run_directory import RunDirectory
 from lava_taichi.setup import sampling
 from lava_taichi.viz.render import RenderError, frame_for, render_dataset, render_run
+
+from helpers import make_run
 
 D = 0.05
 
@@ -25,15 +24,6 @@ def snapshot(positions, t, **fields):
     ds["time"] = xr.DataArray(float(t))
     ds.attrs["particle_diameter"] = D
     return ds
-
-
-def make_run(path, datasets):
-    directory = RunDirectory(path, resolve({}, {"particle_diameter": D}))
-    for k, ds in enumerate(datasets):
-        directory.write_snapshot(ds, k)
-    (path / "solids.json").write_text(json.dumps(
-        {"planes": [{"point": [0, 0, 0], "normal": [0, 0, 1]}], "extent": 4.0}))
-    return directory
 
 
 def dome(shell=3, a=0.6, c=0.4, phi_core=0.6, phi_shell=0.83):
@@ -68,7 +58,7 @@ def test_sequence_has_one_colour_range_and_a_movie(tmp_path):
     x = sampling.box((-0.2, -0.2, 0), (0.2, 0.2, 0.2), D)
     datasets = [snapshot(x + [0.1 * k, 0, 0], k, crystal_fraction=np.full(len(x), 0.6 + 0.1 * k))
                 for k in range(3)]
-    make_run(tmp_path, datasets)
+    make_run(tmp_path, D, datasets)
     result = render_run(tmp_path, window_size=(200, 160), workers=1, progress=False)
     assert result["clim"] == pytest.approx((0.6, 0.8))
     assert len(result["frames"]) == 3 and not result["failures"]
@@ -80,7 +70,7 @@ def test_sequence_has_one_colour_range_and_a_movie(tmp_path):
 
 def test_a_snapshot_before_any_lava_renders_the_ground(tmp_path):
     x = sampling.box((-0.2, -0.2, 0), (0.2, 0.2, 0.2), D)
-    make_run(tmp_path, [snapshot(np.zeros((0, 3)), 0), snapshot(x, 1)])
+    make_run(tmp_path, D, [snapshot(np.zeros((0, 3)), 0), snapshot(x, 1)])
     result = render_run(tmp_path, window_size=(160, 120), workers=1, progress=False, movie=False)
     assert len(result["frames"]) == 2 and not result["failures"]
     import imageio.v2 as imageio
@@ -91,7 +81,7 @@ def test_a_snapshot_before_any_lava_renders_the_ground(tmp_path):
 
 def test_bad_snapshot_and_unknown_field_give_clear_errors_others_render(tmp_path):
     x = sampling.box((-0.2, -0.2, 0), (0.2, 0.2, 0.2), D)
-    make_run(tmp_path, [snapshot(x, k) for k in range(3)])
+    make_run(tmp_path, D, [snapshot(x, k) for k in range(3)])
     (tmp_path / "snapshots" / "000001.nc").write_bytes(b"broken")
     result = render_run(tmp_path, window_size=(160, 120), workers=1, progress=False, movie=False)
     assert len(result["frames"]) == 2 and "000001.nc" in result["failures"]
@@ -132,7 +122,7 @@ def test_vtk_export_reads_back_with_the_same_particles_and_fields(tmp_path):
     x, phi = dome()
     datasets = [snapshot(x + [0, 0, 0.01 * k], k, crystal_fraction=phi, viscosity=np.full(len(x), 1e3))
                 for k in range(2)]
-    make_run(tmp_path, datasets)
+    make_run(tmp_path, D, datasets)
     pvd = export_vtk(tmp_path)
     reader = pv.get_reader(str(pvd))
     assert reader.number_time_points == 2

@@ -1,7 +1,6 @@
 """The lava's reconstructed surface: closed, the particles' volume, fields within their range, in
 renders and in the ParaView export (synthetic snapshots, no Taichi)."""
 
-import json
 
 import imageio.v2 as imageio
 import numpy as np
@@ -11,11 +10,11 @@ import xarray as xr
 
 from lava_taichi import cli
 from lava_taichi.errors import RenderError
-from lava_taichi.parameters import resolve
-from lava_taichi.runs.run_directory import RunDirectory
 from lava_taichi.setup import sampling
 from lava_taichi.viz.render import frame_for, render_dataset
 from lava_taichi.viz.surface import iso_level, lava_surface
+
+from helpers import make_run
 
 D = 0.05
 
@@ -82,18 +81,10 @@ def test_empty_snapshot_gives_an_empty_mesh_and_a_bad_diameter_a_clear_error():
         lava_surface(snapshot(block()), cells_per_diameter=0)
 
 
-def make_run(path, datasets):
-    directory = RunDirectory(path, resolve({}, {"particle_diameter": D}))
-    for k, ds in enumerate(datasets):
-        directory.write_snapshot(ds, k)
-    (path / "solids.json").write_text(json.dumps(
-        {"planes": [{"point": [0, 0, 0], "normal": [0, 0, 1]}], "extent": 4.0}))
-
-
 def test_render_with_surface_is_not_blank_and_differs_from_the_ground_alone(tmp_path):
     x = block()
     phi = np.where(x[:, 0] > 0, 0.83, 0.6)
-    make_run(tmp_path, [snapshot(np.zeros((0, 3)), 0, crystal_fraction=np.zeros(0)),
+    make_run(tmp_path, D, [snapshot(np.zeros((0, 3)), 0, crystal_fraction=np.zeros(0)),
                         snapshot(x, 1, crystal_fraction=phi)])
     assert cli.main(["render", str(tmp_path), "--surface", "--size", "200x160", "--no-movie",
                      "--workers", "1", "--quiet"]) == 0
@@ -123,7 +114,7 @@ def test_sliced_surface_render_draws_the_cut_and_the_slab(tmp_path):
 
 def test_export_surface_writes_a_pvd_of_closed_meshes_with_their_point_data(tmp_path):
     x = block()
-    make_run(tmp_path, [snapshot(x + [0, 0, 0.01 * k], k, crystal_fraction=np.full(len(x), 0.7),
+    make_run(tmp_path, D, [snapshot(x + [0, 0, 0.01 * k], k, crystal_fraction=np.full(len(x), 0.7),
                                  viscosity=np.full(len(x), 1e4)) for k in range(2)])
     assert cli.main(["export", str(tmp_path), "--surface"]) == 0
     reader = pv.get_reader(str(tmp_path / "vtk" / "surface.pvd"))
