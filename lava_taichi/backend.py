@@ -6,6 +6,9 @@ if the running runtime differs, it is reset, which invalidates fields of earlier
 
 from __future__ import annotations
 
+import time
+from pathlib import Path
+
 import taichi as ti
 
 from .errors import ParameterError
@@ -13,6 +16,25 @@ from .errors import ParameterError
 _ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
 _PRECISIONS = {"f32": ti.f32, "f64": ti.f64}
 _current: tuple[str, str, int] | None = None
+STALE_LOCK_AGE = 300.0  # s; Taichi holds its cache lock for the second or two a cache dump takes
+
+
+def clear_stale_cache_lock(cache_dir: Path) -> bool:
+    """Remove the offline cache's lock file if a killed process left it behind.
+
+    Taichi takes the lock by creating ``ticache.lock`` exclusively and deletes it when done; a
+    process killed while it holds the lock leaves the file, and from then on every process
+    fails to take it ("Lock ... failed"), so no kernel compiled afterwards is ever cached and
+    each run compiles from scratch. A lock older than ``STALE_LOCK_AGE`` is such a leftover.
+    """
+    lock = Path(cache_dir) / "ticache.lock"
+    try:
+        if time.time() - lock.stat().st_mtime > STALE_LOCK_AGE:
+            lock.unlink()
+            return True
+    except FileNotFoundError:
+        pass
+    return False
 
 
 def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = False,
@@ -33,7 +55,9 @@ def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = Fals
     options = {"cpu_max_num_threads": threads} if threads and arch == "cpu" else {}
     ti.init(arch=_ARCHS[arch], default_fp=_PRECISIONS[precision], log_level=ti.WARN,
             offline_cache=True, **options)
-    started = ti.lang.impl.current_cfg().arch
+    config = ti.lang.impl.current_cfg()
+    clear_stale_cache_lock(config.offline_cache_file_path)
+    started = config.arch
     if arch != "cpu" and started in (ti.x64, ti.arm64):
         ti.reset()
         _current = None

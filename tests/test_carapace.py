@@ -4,13 +4,12 @@ format of ``Simulation.dataset()`` (no Taichi): crusts as faint as the paper's 3
 import numpy as np
 import pytest
 import xarray as xr
+from helpers import make_run
 from scipy.special import erfc
 
 from lava_taichi import cli
 from lava_taichi.analysis.slicing import SlicePlane, analyse, measure_structure
 from lava_taichi.errors import UsageError
-from lava_taichi.parameters import resolve
-from lava_taichi.runs.run_directory import RunDirectory
 from lava_taichi.setup import sampling
 
 D = 0.05
@@ -163,14 +162,8 @@ def test_bad_field_contrast_and_diameter_are_usage_errors():
         analyse(ds, SLICE, "crystal_fraction", None, 0)
 
 
-def make_run(path, ds):
-    directory = RunDirectory(path, resolve({}, {"particle_diameter": D}))
-    directory.write_snapshot(ds, 0)
-    return directory
-
-
 def test_slice_command_reports_tubes_and_writes_figure_and_data(tmp_path, capsys):
-    make_run(tmp_path, snapshot(*lobe()))
+    make_run(tmp_path, D, [snapshot(*lobe())])
     assert cli.main(["slice", str(tmp_path)]) == 0
     printed = capsys.readouterr().out
     assert "half way from the core to the surface" in printed and "tube 1: area 0.13 m2" in printed

@@ -10,9 +10,9 @@ import zipfile
 
 import numpy as np
 import pytest
-from helpers import ROOT, scene
+from helpers import ROOT, make_run, scene
 from PIL import Image
-from test_render_slice import make_run, snapshot
+from test_render_slice import snapshot
 
 import lava_taichi as lt
 from lava_taichi import cli
@@ -46,7 +46,7 @@ def simulation():
 
 @pytest.fixture
 def run_dir(tmp_path):
-    make_run(tmp_path, [block(k, 0.1 * k) for k in range(3)])
+    make_run(tmp_path, D, [block(k, 0.1 * k) for k in range(3)])
     return tmp_path
 
 
