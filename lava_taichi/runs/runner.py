@@ -5,6 +5,12 @@ and on SIGINT or SIGTERM (then it stops cleanly); ``resume(DIR)`` rebuilds the s
 ``run.json`` and continues from the checkpoint, writing the snapshots still due. With
 ``deterministic`` set the resumed run repeats the uninterrupted one bit for bit; otherwise they
 agree to round-off (threads add floating-point sums in varying order).
+
+``run.json`` also records where this process's wall time went (``timing``, in seconds): the
+simulation's set-up (Taichi's start, the fields, the initial settling and the kernels it
+compiles), the first step (which compiles the step's kernels) and all steps, writing the
+snapshots, diagnostics and checkpoints, and the renders; ``started`` and ``finished`` are Unix
+times, so a caller can tell what came before (imports) and after (a scene's report).
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ from .run_directory import RunDirectory, read_snapshot, snapshot_times, write_da
 def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path | None = None,
         overrides: dict | None = None) -> Simulation:
     """Simulate ``scene`` from 0 to ``end_time``, writing the run directory ``out``."""
+    started = time.time()
     p = scene.params
     directory = RunDirectory(out, p)
     if len(scene.positions):
@@ -44,13 +51,16 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
         write_dataset(terrain_dataset(scene.terrain), directory.path / "terrain.nc")
     write_text(directory.path / "run.json", json.dumps(
         {"scene": str(Path(script).resolve()) if script else None, "overrides": overrides or {}}))
+    clock = time.perf_counter()
     simulation = Simulation(scene)
-    return _advance(simulation, directory, first_snapshot=0, progress=progress)
+    timing = {"started": started, "set_up": time.perf_counter() - clock}
+    return _advance(simulation, directory, first_snapshot=0, progress=progress, timing=timing)
 
 
 def resume(out: str | Path, progress: bool = True) -> Simulation:
     """Continue the run in ``out`` from its last checkpoint."""
     directory = RunDirectory(out)
+    started = time.time()
     checkpoint_path = directory.path / "checkpoint.nc"
     if not checkpoint_path.is_file() or not (directory.path / "run.json").is_file():
         raise RunDirectoryError(f"{directory.path} holds no checkpoint to resume from")
@@ -60,12 +70,14 @@ def resume(out: str | Path, progress: bool = True) -> Simulation:
     script = load_script(run_info["scene"])
     params = parameters.resolve(script.PARAMETERS, run_info["overrides"])
     checkpoint = read_snapshot(checkpoint_path)
+    clock = time.perf_counter()
     simulation = Simulation(script.build(params), checkpoint=checkpoint)
+    timing = {"started": started, "set_up": time.perf_counter() - clock}
     done = [ds for ds in map(read_snapshot, directory.snapshot_paths())
             if float(ds["time"]) <= simulation.time + 1e-12]
     simulation.records = [rec for rec in _records(directory) if rec.time <= simulation.time + 1e-12]
     return _advance(simulation, directory, first_snapshot=len(done), progress=progress,
-                    snapshot_speeds=[fastest_speed(ds) for ds in done])
+                    snapshot_speeds=[fastest_speed(ds) for ds in done], timing=timing)
 
 
 def _records(directory: RunDirectory) -> list:
@@ -87,8 +99,11 @@ def fastest_speed(ds) -> float:
 
 
 def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: int,
-             progress: bool, snapshot_speeds: list[float] | None = None) -> Simulation:
+             progress: bool, timing: dict, snapshot_speeds: list[float] | None = None
+             ) -> Simulation:
     p = simulation.params
+    first_record = len(simulation.records)
+    writing = 0.0
     times = snapshot_times(p.end_time, p.snapshot_interval)
     stop = {"signal": None}
 
@@ -101,29 +116,37 @@ def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: in
                dynamic_ncols=True,
                bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}] {postfix}")
 
+    def save():
+        nonlocal writing
+        clock = time.perf_counter()
+        _save(simulation, directory)
+        writing += time.perf_counter() - clock
+
     def on_step(record):
         nonlocal last_checkpoint
         bar.update(record.dt)
         bar.set_postfix_str(f"step {simulation.steps}, dt {record.dt:.2g} s, "
                             f"{record.particles} particles", refresh=False)
         if stop["signal"] is not None:
-            _save(simulation, directory)
+            save()
             raise RunInterrupted(
                 f"stopped by signal {stop['signal']} at t = {simulation.time:.6g} s after a "
                 f"checkpoint; continue with: lava-taichi run --resume {directory.path}")
         if p.checkpoint_interval and time.monotonic() - last_checkpoint >= p.checkpoint_interval:
-            _save(simulation, directory)
+            save()
             last_checkpoint = time.monotonic()
 
     snapshot_speeds = list(snapshot_speeds or [])
     try:
         for index in range(first_snapshot, len(times)):
             simulation.run(times[index], on_step)
+            clock = time.perf_counter()
             snapshot = simulation.dataset()
             directory.write_snapshot(snapshot, index)
             snapshot_speeds.append(fastest_speed(snapshot))
             directory.write_diagnostics(simulation.records)
-        _save(simulation, directory)
+            writing += time.perf_counter() - clock
+        save()
     except SimulationError as error:
         kept = "and the last checkpoint " if (directory.path / "checkpoint.nc").is_file() else ""
         raise SimulationError(f"{error}. The snapshots {kept}in {directory.path} are kept "
@@ -135,17 +158,25 @@ def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: in
         if simulation.records:
             directory.write_diagnostics(simulation.records)
         simulation.health = health.summarize(simulation.records, p, snapshot_speeds)
-        _record_health(directory, simulation.health)
+        steps = simulation.records[first_record:]
+        timing.update(first_step=steps[0].wall_time if steps else 0.0,
+                      stepping=sum(r.wall_time for r in steps), writing=writing, renders=0.0)
+        _record(directory, health={**simulation.health,
+                                   "warnings": health.warnings(simulation.health)},
+                timing={**timing, "finished": time.time()})
     if p.render_every:
+        clock = time.perf_counter()
         render_every(directory, p.render_every, progress)
+        timing["renders"] = time.perf_counter() - clock
+        _record(directory, timing={**timing, "finished": time.time()})
     return simulation
 
 
-def _record_health(directory: RunDirectory, summary: dict) -> None:
-    """Add the run's health (health.py) to its run.json."""
+def _record(directory: RunDirectory, **entries) -> None:
+    """Add entries (the run's health, health.py; its timing) to its run.json."""
     path = directory.path / "run.json"
     info = json.loads(path.read_text()) if path.is_file() else {}
-    info["health"] = {**summary, "warnings": health.warnings(summary)}
+    info.update(entries)
     write_text(path, json.dumps(info, indent=2))
 
 

@@ -158,8 +158,8 @@ class NeighbourGrid:
             xi = x[i]
             home = cell_of(xi, inv_r)
             found = 0
-            for offset in ti.static(ti.grouped(ti.ndrange((-1, 2), (-1, 2), (-1, 2)))):
-                cell = home + offset
+            for c in range(27):  # a loop, not unrolled: 27 copies cost 0.1 s of compile a run
+                cell = home + ti.Vector([c % 3 - 1, c // 3 % 3 - 1, c // 9 - 1])
                 b = bucket_of(hash_of(cell), mask)
                 for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
                     j = self.order[k]

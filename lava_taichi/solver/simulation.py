@@ -379,34 +379,32 @@ class Simulation:
 
     def _fastest_id(self) -> int:
         """Id of the fastest particle (read back only on the error path)."""
-        speeds = np.linalg.norm(self.state.to_numpy(self.state.v), axis=1)
-        return int(self.state.to_numpy(self.state.id)[np.argmax(speeds)]) if len(speeds) else -1
+        state = self.state.read({"v": self.state.v, "id": self.state.id})
+        speeds = np.linalg.norm(state["v"], axis=1)
+        return int(state["id"][np.argmax(speeds)]) if len(speeds) else -1
 
     # --- reading the state ------------------------------------------------------------------
     def positions(self) -> np.ndarray:
         """Positions of the particles in the domain (those that just left it are not)."""
-        return self.state.to_numpy(self.state.x)[self._in_domain()]
-
-    def _in_domain(self) -> np.ndarray:
-        return self.state.to_numpy(self.state.alive).astype(bool)
-
-    def in_conduit(self) -> np.ndarray:
-        """Mask of the particles still rising in a vent's conduit (not yet lava on the ground)."""
-        if not self.state.inflow:
-            return np.zeros(self.state.n, dtype=bool)
-        return self.state.to_numpy(self.state.held).astype(bool)
+        state = self.state.read({"x": self.state.x, "alive": self.state.alive})
+        return state["x"][state["alive"].astype(bool)]
 
     def dataset(self) -> xr.Dataset:
         """The lava particles now (conduit particles left out), as an xarray Dataset (the
         snapshot format)."""
         s = self.state
-        keep = ~self.in_conduit() & self._in_domain()
+        exported = {name: r.field for name, r in s.registered.items() if r.snapshot}
+        masks = {"alive": s.alive, **({"held": s.held} if s.inflow else {})}
+        values = s.read({**exported, **masks})
+        keep = values["alive"].astype(bool)
+        if s.inflow:
+            keep &= ~values["held"].astype(bool)
         data = {}
-        for entry in s.registered.values():  # the fields registered for snapshots, in order
+        for name, entry in s.registered.items():  # the fields registered for snapshots, in order
             if entry.snapshot:
-                values = s.to_numpy(entry.field)[keep]
-                dims = ("particle", "axis") if values.ndim == 2 else ("particle",)
-                data[entry.snapshot] = (dims, values, dict(entry.attrs))
+                array = values[name][keep]
+                dims = ("particle", "axis") if array.ndim == 2 else ("particle",)
+                data[entry.snapshot] = (dims, array, dict(entry.attrs))
         ds = xr.Dataset(data, coords={"axis": ["x", "y", "z"]})
         ds["time"] = xr.DataArray(self.time, attrs={"units": "s"})
         ds.attrs.update(scene=self.scene.name, particle_diameter=self.params.particle_diameter,

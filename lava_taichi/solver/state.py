@@ -5,7 +5,9 @@ here; solvers and rheology models register the extra per-particle fields they ow
 warm start, age, crystal fraction). The registry says of each field what follows it: reordering
 by cell and checkpoints (state that carries over between steps), the snapshot variable it
 becomes (with its units), and the step backup that a retried step restores. Nothing here copies
-to NumPy except ``to_numpy``, ``save`` and ``load``, used at snapshot and checkpoint times.
+to NumPy except ``read``, ``to_numpy``, ``save`` and ``load``, used at snapshot and checkpoint
+times. ``read`` copies several fields out in one kernel: Taichi's own ``to_numpy`` is a kernel
+per field and type, and loading those cost a run 0.4 s at its first snapshot.
 """
 
 from dataclasses import dataclass
@@ -87,10 +89,9 @@ class ParticleState:
 
     def permute(self, order) -> None:
         """Reorder every carried field so that new index k holds old particle order[k]."""
-        for f in self.carried.values():
-            scratch = self._scratch[(f.dtype, getattr(f, "n", 1))]
-            _gather(f, scratch, order, self.n)
-            copy(scratch, f, self.n)
+        fields = tuple(self.carried.values())
+        scratches = tuple(self._scratch[(f.dtype, getattr(f, "n", 1))] for f in fields)
+        _permute(fields, scratches, order, self.n)
 
     def add(self, positions: np.ndarray, velocities: np.ndarray, viscosity: float) -> slice:
         """Append particles (fresh ids); returns the index range they occupy."""
@@ -115,9 +116,22 @@ class ParticleState:
         """The active part of a per-particle field as a NumPy array."""
         return f.to_numpy()[: self.n]
 
+    def read(self, fields: dict) -> dict[str, np.ndarray]:
+        """The active part of each of ``fields`` (name -> per-particle field), in its own dtype,
+        copied out by one kernel (compiled once per set of fields)."""
+        widths = tuple(getattr(f, "n", 0) for f in fields.values())  # 0: a scalar field
+        columns = [max(w, 1) for w in widths]
+        offsets = tuple(int(o) for o in np.cumsum([0] + columns[:-1]))
+        packed = np.empty((self.n, sum(columns)), dtype=np.float64)
+        if self.n:
+            _pack(tuple(fields.values()), widths, offsets, packed, self.n)
+        return {name: (packed[:, o:o + w] if w else packed[:, o]).astype(
+                    ti.lang.util.to_numpy_type(f.dtype))
+                for (name, f), w, o in zip(fields.items(), widths, offsets)}
+
     def save(self) -> dict[str, np.ndarray]:
         """Every carried field's active part (a checkpoint)."""
-        return {name: self.to_numpy(f) for name, f in self.carried.items()}
+        return self.read(self.carried)
 
     def load(self, arrays: dict[str, np.ndarray], next_id: int) -> None:
         """Restore registered fields saved by ``save`` (into a state of at least that size)."""
@@ -133,9 +147,27 @@ class ParticleState:
 
 
 @ti.kernel
-def _gather(src: ti.template(), dst: ti.template(), order: ti.template(), n: ti.i32):
-    for k in range(n):
-        dst[k] = src[order[k]]
+def _permute(fields: ti.template(), scratches: ti.template(), order: ti.template(), n: ti.i32):
+    """fields[f][k] <- fields[f][order[k]] for every field f, through its scratch field (fields
+    of one type share a scratch: the loops of a kernel run one after the other)."""
+    for f in ti.static(range(len(fields))):
+        for k in range(n):
+            scratches[f][k] = fields[f][order[k]]
+        for k in range(n):
+            fields[f][k] = scratches[f][k]
+
+
+@ti.kernel
+def _pack(fields: ti.template(), widths: ti.template(), offsets: ti.template(),
+          packed: ti.types.ndarray(), n: ti.i32):
+    """Columns offsets[k] (and on, widths[k] of them for a vector field) of ``packed`` <- field k."""
+    for i in range(n):
+        for k in ti.static(range(len(fields))):
+            if ti.static(widths[k] == 0):
+                packed[i, offsets[k]] = ti.cast(fields[k][i], ti.f64)
+            else:
+                for c in ti.static(range(widths[k])):
+                    packed[i, offsets[k] + c] = ti.cast(fields[k][i][c], ti.f64)
 
 
 def twin(f, capacity: int):
@@ -144,9 +176,11 @@ def twin(f, capacity: int):
 
 
 @ti.kernel
-def copy(src: ti.template(), dst: ti.template(), n: ti.i32):
-    for k in range(n):
-        dst[k] = src[k]
+def _copy(sources: ti.template(), targets: ti.template(), n: ti.i32):
+    """targets[f][k] <- sources[f][k] for every pair of fields f."""
+    for f in ti.static(range(len(sources))):
+        for k in range(n):
+            targets[f][k] = sources[f][k]
 
 
 @ti.kernel
@@ -179,13 +213,13 @@ class StepBackup:
     a step, to retry it with a smaller dt."""
 
     def __init__(self, state):
-        self.pairs = [(r.field, twin(r.field, state.capacity))
-                      for r in state.registered.values() if r.backup]
+        self.fields = tuple(r.field for r in state.registered.values() if r.backup)
+        self.copies = tuple(twin(f, state.capacity) for f in self.fields)
 
     def save(self, n: int) -> None:
-        for field, saved in self.pairs:
-            copy(field, saved, n)
+        if self.fields:
+            _copy(self.fields, self.copies, n)
 
     def restore(self, n: int) -> None:
-        for field, saved in self.pairs:
-            copy(saved, field, n)
+        if self.fields:
+            _copy(self.copies, self.fields, n)
