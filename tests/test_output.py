@@ -1,10 +1,16 @@
-"""Run directories: no overwrite of an earlier run, clear errors on missing or corrupt files."""
+"""Run directories: no overwrite of an earlier run, clear errors on missing or corrupt files,
+and where a run's wall time went."""
+
+import json
+import time
 
 import pytest
+from helpers import scene
 
 from lava_taichi.parameters import resolve
 from lava_taichi.runs.run_directory import (RunDirectory, RunDirectoryError, read_snapshot,
                                              snapshot_times)
+from lava_taichi.runs.runner import run
 
 
 def test_snapshot_schedule_ends_exactly_at_end_time():
@@ -28,3 +34,17 @@ def test_missing_and_corrupt_snapshots_give_clear_errors(tmp_path):
     bad.write_bytes(b"not netcdf")
     with pytest.raises(RunDirectoryError, match="cannot be read"):
         read_snapshot(bad)
+
+
+def test_run_json_accounts_for_the_wall_time_of_the_run(tmp_path):
+    before = time.time()
+    simulation = run(scene("dam_break", particle_diameter=0.1, end_time=0.2,
+                           snapshot_interval=0.1), tmp_path, progress=False)
+    after = time.time()
+    timing = json.loads((tmp_path / "run.json").read_text())["timing"]
+    assert before <= timing["started"] <= timing["finished"] <= after
+    assert 0 < timing["first_step"] <= timing["stepping"]
+    assert timing["stepping"] == pytest.approx(sum(r.wall_time for r in simulation.records))
+    parts = timing["set_up"] + timing["stepping"] + timing["writing"] + timing["renders"]
+    assert 0.5 * (timing["finished"] - timing["started"]) < parts \
+        <= timing["finished"] - timing["started"]
