@@ -53,9 +53,10 @@ CHUNK = ITERATIONS_PER_LAUNCH
 SPEED_FLOOR = 1e-4
 # the error estimate: the change of the solution over this many iterations
 CHECK_EVERY = 8
-# device scalars of the CG iteration
-GAMMA, GAMMA_NEW, DELTA, ALPHA, BETA, XX, COUNT, CHANGE, RR = range(9)
-SCALARS = 9
+# the CG iteration's scalars, each a 0-D field on the device: Taichi keeps a sum into a 0-D field
+# in per-thread partial sums, while a sum into an element of an indexed field is an atomic on one
+# shared cache line (the scalars were one such field, and that doubled the cost of a pass)
+SCALARS = ("gamma", "gamma_new", "delta", "alpha", "beta", "xx", "count", "change", "rr")
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,8 @@ class ImplicitViscosity:
         self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
         self.coupling = ti.field(ti.f32)  # c_ij slope_ij of every listed pair, fixed during a solve
         ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
-        self.scalars = ti.field(ti.f64, SCALARS)
+        for name in SCALARS:
+            setattr(self, name, ti.field(ti.f64, ()))
         self.active = ti.field(ti.i32, ())
         self.iterations = ti.field(ti.i32, ())
         self.converged = ti.field(ti.i32, ())
@@ -142,8 +144,8 @@ class ImplicitViscosity:
         for i in range(n):
             self.solution[i] = b[i] if self.state.is_held(i) else self.start[i]
             self.moved[i] = ti.Vector.zero(float, 3)
-        for k in ti.static(range(SCALARS)):
-            self.scalars[k] = 0.0
+        for scalar in ti.static([getattr(self, name) for name in SCALARS]):
+            scalar[None] = 0.0
         for i in range(n):
             xi = x[i]
             ui = self.solution[i]
@@ -167,8 +169,8 @@ class ImplicitViscosity:
             self.p[i] = ti.Vector.zero(float, 3)
             self.q[i] = ti.Vector.zero(float, 3)
         self._measure(n, dt, False)
-        if self.scalars[DELTA] > 0.0:
-            self.scalars[ALPHA] = self.scalars[GAMMA_NEW] / self.scalars[DELTA]
+        if self.delta[None] > 0.0:
+            self.alpha[None] = self.gamma_new[None] / self.delta[None]
 
     @ti.func
     def _measure(self, n, dt, check):
@@ -177,25 +179,26 @@ class ImplicitViscosity:
         iterations (and that change is reset). Loops stay outermost (parallel) and test the
         device flag inside."""
         if self.active[None]:
-            for k in ti.static((GAMMA_NEW, DELTA, XX, COUNT, CHANGE, RR)):
-                self.scalars[k] = 0.0
+            for scalar in ti.static((self.gamma_new, self.delta, self.xx, self.count,
+                                     self.change, self.rr)):
+                scalar[None] = 0.0
         for i in range(n):
             if self.active[None]:
                 w = ti.Vector.zero(float, 3)  # a held row stays out of the system: r = z = w = 0
                 if not self.state.is_held(i):
                     w = self.apply(i, self.z, dt)
-                    self.scalars[GAMMA_NEW] += self.residual[i].dot(self.z[i])
-                    self.scalars[RR] += self.residual[i].norm_sqr()
-                    self.scalars[DELTA] += w.dot(self.z[i])
-                    self.scalars[XX] += self.solution[i].norm_sqr()
-                    self.scalars[COUNT] += 1.0
+                    self.gamma_new[None] += self.residual[i].dot(self.z[i])
+                    self.rr[None] += self.residual[i].norm_sqr()
+                    self.delta[None] += w.dot(self.z[i])
+                    self.xx[None] += self.solution[i].norm_sqr()
+                    self.count[None] += 1.0
                     if check:
-                        self.scalars[CHANGE] += self.moved[i].norm_sqr()
+                        self.change[None] += self.moved[i].norm_sqr()
                         self.moved[i] = ti.Vector.zero(float, 3)
                 self.w[i] = w
         if self.active[None]:
             floor = SPEED_FLOOR * self.d / dt
-            self.scalars[XX] = ti.max(self.scalars[XX], floor * floor * self.scalars[COUNT])
+            self.xx[None] = ti.max(self.xx[None], floor * floor * self.count[None])
 
     @ti.kernel
     def _chunk(self, n: ti.i32, dt: float, tolerance2: ti.f64, max_iterations: ti.i32):
@@ -204,19 +207,19 @@ class ImplicitViscosity:
         for _ in ti.static(range(CHUNK)):
             if self.active[None]:
                 it = self.iterations[None]
-                bounded = self.scalars[RR] <= tolerance2 * self.scalars[XX]
+                bounded = self.rr[None] <= tolerance2 * self.xx[None]
                 estimated = it > 0 and it % CHECK_EVERY == 0 and \
-                    self.scalars[CHANGE] <= tolerance2 * self.scalars[XX]
-                exact = self.scalars[DELTA] <= 0.0  # r = 0: nothing left to solve
+                    self.change[None] <= tolerance2 * self.xx[None]
+                exact = self.delta[None] <= 0.0  # r = 0: nothing left to solve
                 if bounded or estimated or exact or it >= max_iterations:
                     self.active[None] = 0
                     self.converged[None] = 1 if bounded or estimated or exact else 0
                 else:
-                    self.scalars[GAMMA] = self.scalars[GAMMA_NEW]
+                    self.gamma[None] = self.gamma_new[None]
                     self.iterations[None] = it + 1
             for i in range(n):
                 if self.active[None]:
-                    alpha, beta = self.scalars[ALPHA], self.scalars[BETA]
+                    alpha, beta = self.alpha[None], self.beta[None]
                     p = self.z[i] + beta * self.p[i]
                     q = self.w[i] + beta * self.q[i]
                     self.p[i] = p
@@ -228,11 +231,11 @@ class ImplicitViscosity:
                     self.z[i] = self.inverse_diagonal[i] @ r
             self._measure(n, dt, self.iterations[None] % CHECK_EVERY == 0)
             if self.active[None]:
-                gamma, gamma_new = self.scalars[GAMMA], self.scalars[GAMMA_NEW]
+                gamma, gamma_new = self.gamma[None], self.gamma_new[None]
                 beta = gamma_new / gamma
-                denominator = self.scalars[DELTA] - beta * gamma_new / self.scalars[ALPHA]
-                self.scalars[BETA] = beta
-                self.scalars[ALPHA] = gamma_new / denominator if denominator > 0.0 else 0.0
+                denominator = self.delta[None] - beta * gamma_new / self.alpha[None]
+                self.beta[None] = beta
+                self.alpha[None] = gamma_new / denominator if denominator > 0.0 else 0.0
 
     @ti.kernel
     def _finish(self, n: ti.i32):
