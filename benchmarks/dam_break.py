@@ -41,6 +41,15 @@ PRELOAD = "/lib/x86_64-linux-gnu/libGLdispatch.so.0"
 
 
 def run_lava_taichi(d: float, overrides: dict, label: str = "lava_taichi") -> dict:
+    """One run in a fresh process, as the reference runs: Taichi never frees the fields of a
+    finished simulation, and the later runs of one process ran up to 20 % slower."""
+    command = [sys.executable, str(Path(__file__).resolve()), "--one", json.dumps(
+        {"particle_diameter": d, "overrides": overrides, "label": label})]
+    out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def one_run(d: float, overrides: dict, label: str) -> dict:
     script = lt.load_script(SCENE)
     params = lt.resolve(script.PARAMETERS, {"particle_diameter": d, **overrides})
     simulation = lt.Simulation(script.build(params))
@@ -171,7 +180,12 @@ def main() -> None:
     parser.add_argument("--output", default="dam_break", help="result file stem")
     parser.add_argument("--replot", action="store_true", help="redraw the PNG and the table "
                         "from the stored JSON without running")
+    parser.add_argument("--one", help=argparse.SUPPRESS)  # one run of ours, in this process
     args = parser.parse_args()
+    if args.one:
+        case = json.loads(args.one)
+        print(json.dumps(one_run(case["particle_diameter"], case["overrides"], case["label"])))
+        return
     if args.replot:
         rows = json.loads((RESULTS / f"{args.output}.json").read_text())
         plot(rows, RESULTS / f"{args.output}.png")

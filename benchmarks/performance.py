@@ -6,8 +6,12 @@
 * time per step against particle count N (a cylinder of lava on a floor, particle diameter
   chosen for N, medians over steps after a warm-up) and the fitted exponent of t ~ N^k;
 * bytes per particle by component; Taichi compile time with a cold and a warm offline cache;
-* neighbour-pair evaluations per second per core (every neighbour pass of a step counted).
-Writes benchmarks/results/performance.json and performance.png.
+* neighbour-pair evaluations per second per core (every neighbour pass of a step counted);
+* Taichi's kernel profiler over the same steps: device time per step by kernel, and kernel
+  launches per step.
+``--sections`` picks some of: phases, compile, scaling, kernels (default all). Writes
+benchmarks/results/performance.json (merged into an earlier one when only some sections run)
+and performance.png.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -110,6 +115,60 @@ def compile_times() -> dict:
     return {"cold_cache": times[0], "warm_cache": times[1]}
 
 
+KERNELS = """
+import json, taichi as ti, lava_taichi as lt
+from taichi.lang import impl, kernel_impl
+script = lt.load_script({scene!r})
+simulation = lt.Simulation(script.build(lt.resolve(script.PARAMETERS, {{}})))
+simulation.run(1.0)
+ti.sync()
+ti.profiler.clear_kernel_profiler_info()
+launches = [0]
+launch = kernel_impl.Kernel.launch_kernel
+def counted(kernel, *args):
+    launches[0] += 1
+    return launch(kernel, *args)
+kernel_impl.Kernel.launch_kernel = counted
+for _ in range({steps}):
+    simulation.step()
+program = impl.get_runtime().prog
+program.sync_kernel_profiler()
+program.update_kernel_profiler()
+print(json.dumps([launches[0], [[r.name, r.kernel_time]
+                                for r in program.get_kernel_profiler_records()]]))
+"""
+
+# what each kernel does, by the name of its Python function
+KERNEL_ROLES = {
+    "_chunk": "viscosity: CG iterations", "_setup": "viscosity: couplings, preconditioner",
+    "remember_start": "viscosity: first guess", "_finish": "viscosity: first guess",
+    "_density_chunk": "density: iterations", "_warm_start": "density: warm start",
+    "_divergence_chunk": "divergence: iterations",
+    "compute_density_and_factor": "density and factors", "compute": "solid terms",
+    "_build": "neighbours: lists", "_count_and_sum": "neighbours: sort",
+    "_scatter": "neighbours: sort", "_permute": "neighbours: reorder the state",
+    "_identity": "neighbours: reorder the state",
+}
+
+
+def kernels(steps: int = 30) -> dict:
+    """Taichi's kernel profiler (a run of its own, the profiler on) over ``steps`` steps of the
+    d = 0.05 m dam break from t = 1 s: device time per step by role, and kernel launches per
+    step (counted at Taichi's Python launch call)."""
+    env = dict(os.environ, TI_KERNEL_PROFILER="1")
+    out = subprocess.run([sys.executable, "-c", KERNELS.format(scene=str(SCENE), steps=steps)],
+                         env=env, check=True, capture_output=True, text=True).stdout
+    launches, records = json.loads(out.strip().splitlines()[-1])
+    roles: dict[str, float] = {}
+    for name, milliseconds in records:
+        match = re.match(r"(.*)_c\d+_\d+_kernel_", name)
+        function = match.group(1) if match else name
+        role = KERNEL_ROLES.get(function, "other (advection, gravity, rheology, backup)")
+        roles[role] = roles.get(role, 0.0) + milliseconds / steps
+    return {"steps": steps, "ms_per_step": dict(sorted(roles.items(), key=lambda kv: -kv[1])),
+            "launches_per_step": launches / steps}
+
+
 def plot(rows: list[dict], path: Path, exponent: float, step_exponent: float) -> None:
     plt = pyplot()
 
@@ -128,42 +187,60 @@ def plot(rows: list[dict], path: Path, exponent: float, step_exponent: float) ->
     save(fig, path)
 
 
+SECTIONS = ("phases", "compile", "scaling", "kernels")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=float, nargs="+", default=[1e4, 3e4, 1e5, 3e5, 1e6])
+    parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS))
     args = parser.parse_args()
-    result = {"phases": phases(), "compile": compile_times()}
-    rows = scaling(args.sizes)
-    n = np.array([r["particles"] for r in rows])
-    exponent = float(np.polyfit(np.log(n), np.log([r["time_per_pass"] for r in rows]), 1)[0])
-    step_exponent = float(np.polyfit(np.log(n), np.log([r["time_per_step"] for r in rows]), 1)[0])
-    result.update(scaling=rows, scaling_exponent=exponent, step_exponent=step_exponent)
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
-    (out / "performance.json").write_text(json.dumps(result, indent=2))
-    plot(rows, out / "performance.png", exponent, step_exponent)
-    p = result["phases"]
-    print(f"\nper phase, dam break d = 0.05 m ({p['particles']} particles, "
-          f"{1e3 * p['wall_per_step']:.1f} ms per step):")
-    print("| phase | ms per step | share |\n|---|---|---|")
-    total = sum(p["phases"].values())
-    for name, value in sorted(p["phases"].items(), key=lambda kv: -kv[1]):
-        print(f"| {name} | {1e3 * value:.2f} | {100 * value / total:.0f} % |")
-    its = p["iterations"]
-    print(f"\nmean iterations: divergence {its['divergence']:.2f}, viscosity "
-          f"{its['viscosity']:.2f}, density {its['density']:.2f}; "
-          f"{p['pair_evaluations_per_second_per_core'] / 1e6:.0f} M pair evaluations per second "
-          f"per core; {sum(p['bytes_per_particle'].values())} bytes per particle "
-          f"{p['bytes_per_particle']}")
-    print(f"compile and first step: cold cache {result['compile']['cold_cache']:.1f} s, warm "
-          f"{result['compile']['warm_cache']:.1f} s; exponent per pass {exponent:.3f}, per step "
-          f"{step_exponent:.3f}")
-    print("| N | ms per step | passes per step | ms per pass | bytes per particle |")
-    print("|---|---|---|---|---|")
-    for r in rows:
-        print(f"| {r['particles']} | {1e3 * r['time_per_step']:.1f} | {r['passes_per_step']:.0f} | "
-              f"{1e3 * r['time_per_pass']:.2f} | {r['bytes_per_particle']} |")
+    path = out / "performance.json"
+    result = json.loads(path.read_text()) if path.is_file() else {}
+    if "phases" in args.sections:
+        result["phases"] = p = phases()
+        print(f"\nper phase, dam break d = 0.05 m ({p['particles']} particles, "
+              f"{1e3 * p['wall_per_step']:.1f} ms per step):")
+        print("| phase | ms per step | share |\n|---|---|---|")
+        total = sum(p["phases"].values())
+        for name, value in sorted(p["phases"].items(), key=lambda kv: -kv[1]):
+            print(f"| {name} | {1e3 * value:.2f} | {100 * value / total:.0f} % |")
+        its = p["iterations"]
+        print(f"\nmean iterations: divergence {its['divergence']:.2f}, viscosity "
+              f"{its['viscosity']:.2f}, density {its['density']:.2f}; "
+              f"{p['pair_evaluations_per_second_per_core'] / 1e6:.0f} M pair evaluations per "
+              f"second per core; {sum(p['bytes_per_particle'].values())} bytes per particle "
+              f"{p['bytes_per_particle']}")
+    if "compile" in args.sections:
+        result["compile"] = c = compile_times()
+        print(f"compile and first step: cold cache {c['cold_cache']:.1f} s, warm "
+              f"{c['warm_cache']:.1f} s")
+    if "kernels" in args.sections:
+        result["kernels"] = k = kernels()
+        total = sum(k["ms_per_step"].values())
+        print(f"\nkernel time per step, d = 0.05 m ({k['launches_per_step']:.0f} launches "
+              "per step):\n| kernels | ms per step | share |\n|---|---|---|")
+        for role, value in k["ms_per_step"].items():
+            print(f"| {role} | {value:.2f} | {100 * value / total:.0f} % |")
+    if "scaling" in args.sections:
+        rows = scaling(args.sizes)
+        n = np.array([r["particles"] for r in rows])
+        exponent = float(np.polyfit(np.log(n), np.log([r["time_per_pass"] for r in rows]), 1)[0])
+        step_exponent = float(np.polyfit(np.log(n), np.log([r["time_per_step"] for r in rows]),
+                                         1)[0])
+        result.update(scaling=rows, scaling_exponent=exponent, step_exponent=step_exponent)
+        plot(rows, out / "performance.png", exponent, step_exponent)
+        print(f"exponent per pass {exponent:.3f}, per step {step_exponent:.3f}")
+        print("| N | ms per step | passes per step | ms per pass | bytes per particle |")
+        print("|---|---|---|---|---|")
+        for r in rows:
+            print(f"| {r['particles']} | {1e3 * r['time_per_step']:.1f} | "
+                  f"{r['passes_per_step']:.0f} | {1e3 * r['time_per_pass']:.2f} | "
+                  f"{r['bytes_per_particle']} |")
+    path.write_text(json.dumps(result, indent=2))
 
 
 if __name__ == "__main__":

@@ -33,7 +33,10 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
     dt: one or two iterations), useless for a stiff one;
   - an estimate: how much the last CHECK_EVERY iterations changed the velocities. Against solves
     converged to round-off on the Colima dome the true RMS error was 0.1-1.7 times it (16-40
-    iterations at the default 1 %; tests/test_stiff.py checks a manufactured answer).
+    iterations at the default 1 %; tests/test_stiff.py checks a manufactured answer). The
+    estimate lags by its window: read every 4 iterations over the same 8, the dam break's
+    solves stopped at the same iterations; extrapolated from the ratio of the last two changes
+    of 4, they took 7 % fewer, too little for what a misread ratio risks on a stiff dome.
 
 CG runs ``CHUNK`` iterations per kernel launch (Chronopoulos & Gear 1989: one neighbour pass and
 one reduction phase per iteration) and its scalars stay on the device.
