@@ -32,9 +32,9 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
     balanced, and half of it withdrawn after it (the density iterations then start as now): the
     pool's circulation goes (wall layer -1.9 mm/s, middle -0.5 mm/s, fastest particle 20 mm/s
     median) and the d = 0.025 m dam break takes 23 density iterations a step instead of 43 at the
-    same accuracy (front +0.1 %, profile 4.9 %; 370 steps instead of 273), but the d = 0.05 m front runs +4.3-4.5 % ahead
-    (profile 10.2-10.4 %, three runs): at that size the walls' share of the weight is part of what
-    holds the current back to Huppert's solution;
+    same accuracy (front +0.1 %, profile 4.9 %; 370 steps instead of 273), but the d = 0.05 m
+    front runs +4.3-4.5 % ahead (profile 10.2-10.4 %, three runs): at that size the walls' share
+    of the weight is part of what holds the current back to Huppert's solution;
   - a clamp on P >= 0 with a signed error, so that iterations can take back a warm start's
     over-expansion: unrelaxed it diverges; with the negative side relaxed by 0.5 and the full warm
     start, 11.7 iterations instead of 17.9 but a profile error of 10.5 %.

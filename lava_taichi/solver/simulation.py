@@ -199,7 +199,7 @@ class Simulation:
         at 9e-4, which the next step's solve moved at 10 mm/s.)"""
         p, n = self.params, self.state.n
         solver = self.pressure_solver
-        velocities = self.state.v.to_numpy()
+        self.backup.save(n)  # the scene's velocities (and the zero pressure)
         for _ in range(SETTLE_PASSES):
             self.grid.sort(self.state.x, self.state.alive, n)
             self.grid.build(self.state.x, n)
@@ -211,8 +211,7 @@ class Simulation:
             solver.pressure.fill(0.0)
             solver.solve_density(n, p.max_time_step, tolerance=p.density_tolerance / n)
             self.motion.displace(n, p.max_time_step)
-        self.state.v.from_numpy(velocities)
-        self.pressure_solver.pressure.fill(0.0)
+        self.backup.restore(n)
 
     def _emit(self) -> None:
         """Add the layers that have entered the vents' conduits by now (setup/vents.py)."""
