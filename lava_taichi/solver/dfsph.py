@@ -39,6 +39,18 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
     over-expansion: unrelaxed it diverges; with the negative side relaxed by 0.5 and the full warm
     start, 11.7 iterations instead of 17.9 but a profile error of 10.5 %.
 
+The density iterations after the first are over-relaxed: each adds OVER_RELAXATION = 1.5 times
+the Jacobi increment. The DFSPH factor makes plain Jacobi cautious, and 1.5 halves the
+iterations of the dam break (density iterations per step at d = 0.1 / 0.05 / 0.025 m: 6.2 / 17.9
+/ 43 -> 4.3 / 8.9 / 16.4) and moves it closer to Huppert (1982) at the coarse sizes (front
++2.6 / +0.8 / -0.3 % -> -1.7 / -1.7 / -0.7 %, profile error 24.3 / 6.7 / 4.3 % -> 10.2 / 6.3 /
+4.4 %). It is path-dependent rather than a looser tolerance: at 10x tighter tolerance the two
+weights still give fronts of +0.8 and -1.7 % at d = 0.05 m (an over-relaxed increment that
+expands a region is never taken back by the one-sided solve). The first iteration stays plain:
+a step of a resting viscous pool that needs one iteration then moves nobody faster than
+2.5 mm/s (1.7 mm/s unrelaxed; 6.6 mm/s with the first iteration relaxed as well). Weights of
+1.25, 1.3, 1.8 and 2.0 gave 10.4, 9.7, 7.6 and 7.1 iterations at d = 0.05 m with the same front.
+
 Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
 so Python reads one flag per chunk instead of an error per iteration.
 """
@@ -54,6 +66,7 @@ from ..parameters import FromParams
 from .sph_kernel import W
 
 WARM_START_FACTOR = 0.5  # of the previous pressure (see the module docstring)
+OVER_RELAXATION = 1.5  # of the density iterations after the first (see the module docstring)
 CHUNK = ITERATIONS_PER_LAUNCH
 # A divergence is not corrected where fewer than 20 neighbours (SPLisHSPlasH's 3-D threshold for
 # support 2d) are in reach; the solid counts with the neighbours a full support would hold.
@@ -213,12 +226,13 @@ class DFSPH:
     def _density_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32):
         for _ in ti.static(range(CHUNK)):
             self.error_sum[None] = 0.0
+            relaxation = 1.0 if self.iterations[None] == 0 else OVER_RELAXATION
             for i in range(n):
                 if self.active[None]:
                     excess = ti.max(self.state.rho[i] + dt * self.density_rate(i) - self.rho0, 0.0)
                     if self.state.is_held(i):  # a moving boundary: no pressure of its own
                         excess = 0.0
-                    self.increment[i] = excess * self.beta[i] / (dt * dt)
+                    self.increment[i] = relaxation * excess * self.beta[i] / (dt * dt)
                     self.error_sum[None] += excess
             if self.active[None]:
                 if self.error_sum[None] <= tolerance_sum or self.iterations[None] >= max_iterations:
