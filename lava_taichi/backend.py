@@ -65,3 +65,10 @@ def ensure(arch: str = "cpu", precision: str = "f64", deterministic: bool = Fals
                            "machine (it would fall back to the CPU); use --set arch=cpu")
     _current = wanted
 
+
+def shutdown() -> None:
+    """Stop Taichi if it was started (that writes the kernels it compiled to its offline cache)."""
+    global _current
+    if _current is not None:
+        ti.reset()
+        _current = None

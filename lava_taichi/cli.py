@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import atexit
+import os
 import sys
 from pathlib import Path
 
@@ -353,10 +355,28 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+def entry() -> None:
+    """The ``lava-taichi`` command: ``main``, then a quick exit."""
+    quick_exit(main())
+
+
 def run_script(path: str) -> None:
     """``python scenes/NAME.py [--out DIR] [--set ...]``: run that scene script."""
-    sys.exit(main(["run", path, *sys.argv[1:]]))
+    quick_exit(main(["run", path, *sys.argv[1:]]))
+
+
+def quick_exit(code: int) -> None:
+    """End the process with ``code`` once Taichi is stopped (which writes its offline cache) and
+    the atexit handlers have run, without the interpreter's teardown: freeing the modules of
+    Taichi, VTK and matplotlib took 0.8 s after every run."""
+    backend = sys.modules.get("lava_taichi.backend")
+    if backend is not None:
+        backend.shutdown()
+    atexit._run_exitfuncs()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
