@@ -38,6 +38,10 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   - a clamp on P >= 0 with a signed error, so that iterations can take back a warm start's
     over-expansion: unrelaxed it diverges; with the negative side relaxed by 0.5 and the full warm
     start, 11.7 iterations instead of 17.9 but a profile error of 10.5 %.
+  With the over-relaxation below, the full start and the balanced one were measured again (the
+  d = 0.05 m dam break; the pool's fastest particle of a step, median): full, front -2.0 %,
+  profile 9.3 %, 5.4 iterations, 37 mm/s; balanced, -1.8 %, 8.5 %, 6.6 iterations, 38 mm/s;
+  half (kept), -1.5 to -1.7 %, 5.6-6.3 %, 8.9 iterations, 49 mm/s.
 
 The density iterations after the first are over-relaxed: each adds OVER_RELAXATION = 1.5 times
 the Jacobi increment. The DFSPH factor makes plain Jacobi cautious, and 1.5 halves the
