@@ -47,13 +47,14 @@ The density iterations after the first are over-relaxed: each adds OVER_RELAXATI
 the Jacobi increment. The DFSPH factor makes plain Jacobi cautious, and 1.5 halves the
 iterations of the dam break (density iterations per step at d = 0.1 / 0.05 / 0.025 m: 6.2 / 17.9
 / 43 -> 4.3 / 8.9 / 16.4) and moves it closer to Huppert (1982) at the coarse sizes (front
-+2.6 / +0.8 / -0.3 % -> -1.7 / -1.7 / -0.7 %, profile error 24.3 / 6.7 / 4.3 % -> 10.2 / 6.3 /
-4.4 %). It is path-dependent rather than a looser tolerance: at 10x tighter tolerance the two
++2.6 / +0.8 / -0.3 % -> -0.2..-1.7 / -1.5..-1.7 / -0.6..-0.7 %, profile error 24.3 / 6.7 / 4.3 %
+-> 10.2..13.3 / 5.6..6.3 / 4.4..4.6 %, the ranges over repeats). It is path-dependent rather than a looser tolerance: at 10x tighter tolerance the two
 weights still give fronts of +0.8 and -1.7 % at d = 0.05 m (an over-relaxed increment that
 expands a region is never taken back by the one-sided solve). The first iteration stays plain:
 a step of a resting viscous pool that needs one iteration then moves nobody faster than
 2.5 mm/s (1.7 mm/s unrelaxed; 6.6 mm/s with the first iteration relaxed as well). Weights of
-1.25, 1.3, 1.8 and 2.0 gave 10.4, 9.7, 7.6 and 7.1 iterations at d = 0.05 m with the same front.
+1.25, 1.3, 1.8 and 2.0 (the first iteration relaxed too) gave 10.4, 9.7, 7.6 and 7.1 iterations
+at d = 0.05 m, with fronts of -1.7 to -2.0 %.
 
 Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
 so Python reads one flag per chunk instead of an error per iteration.
