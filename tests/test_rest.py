@@ -10,8 +10,8 @@ from lava_taichi.solver.simulation import Simulation
 @pytest.fixture(scope="module")
 def viscous_pool():
     # mu = 1e6 Pa s (a viscous lava). At 1e3 Pa s the pool keeps a slow circulation, up the walls
-    # at ~16 mm/s and down the middle, fastest particle ~43 mm/s: the viscosity solve, before the
-    # density solve, carries part of the pool's weight (README, "Known limits").
+    # at ~17 mm/s and down the middle, fastest particle ~49 mm/s, about half of it from the
+    # viscosity solve acting before the density solve at no-slip walls (README, "Known limits").
     scene = pool_scene(viscosity=1e6)
     simulation = Simulation(scene)
     simulation.run(1.0)

@@ -22,8 +22,8 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   (front +0.1 %, profile 4.3 %) with fewer iterations. The price is paid at rest: the half of
   gravity not balanced before the viscosity solve is partly held by viscous friction with the
   solids, so a resting pool at 1e3 Pa s (576 particles) carries ~45 % of its weight by
-  viscosity and circulates (wall layer up 16 mm/s, middle down 10 mm/s, fastest particle
-  43 mm/s). Neither the density tolerance (1e-3 to 1e-5: 46-44 mm/s) nor the one-sided clamp
+  viscosity and circulates (before the over-relaxation below: wall layer up 16 mm/s, middle
+  down 10 mm/s, fastest particle 43 mm/s; now 17, 11 and 49 mm/s). Neither the density tolerance (1e-3 to 1e-5: 46-44 mm/s) nor the one-sided clamp
   (a clamp on P >= 0 instead, signed error, relaxation 0.5: 44 mm/s) is the cause; solving the
   density before the viscosity as well cuts it to 12 mm/s but puts the d = 0.05 m dam-break
   front +2.8 % ahead (profile 8.1-8.5 %, from 6.1-6.4 %), so it is not done.
