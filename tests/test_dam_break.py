@@ -78,9 +78,10 @@ def test_dam_break_output_format_and_mass(dam_break_run):
 def test_the_step_does_not_depend_on_the_particle_order(monkeypatch):
     """Sums over neighbours may change order with the memory layout, nothing else may: a run
     that reorders the state every step ends where one reordering every 16 steps does (one
-    thread, so that reductions add in one order). The over-relaxed density iterations amplify
-    that round-off to ~1e-9 m in 20 steps (under 1e-10 m unrelaxed); a layout bug moves particles
-    by a fraction of d."""
+    thread, so that reductions add in one order). The over-relaxed density iterations and the
+    viscosity guess carried from step to step amplify that round-off to ~2e-8 m in 20 steps
+    (under 1e-10 m with neither); the guess's field left out of the reorder moved them by
+    4e-3 m."""
     import lava_taichi as lt
     from lava_taichi.solver import simulation as stepping
 
@@ -94,4 +95,4 @@ def test_the_step_does_not_depend_on_the_particle_order(monkeypatch):
             simulation.step()
         ds = simulation.dataset()
         ends.append(ds.position.values[np.argsort(ds.id.values)])
-    np.testing.assert_allclose(ends[0], ends[1], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(ends[0], ends[1], rtol=0, atol=1e-7)

@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from helpers import scene
 
-from lava_taichi.errors import TerrainError
+from lava_taichi.errors import SimulationError, TerrainError
 from lava_taichi.parameters import resolve
 from lava_taichi.setup.dem import read_dem, write_esri_ascii
 from lava_taichi.setup.scene import load_script, vent_scene
@@ -204,3 +205,20 @@ def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path):
     np.testing.assert_array_equal(a.id.values, b.id.values)
     np.testing.assert_array_equal(a.position.values, b.position.values)
     np.testing.assert_array_equal(a.velocity.values, b.velocity.values)
+
+
+def test_a_checkpoint_without_the_viscosity_guess_resumes_and_one_without_pressure_is_refused():
+    # checkpoints written before the viscosity solve kept its acceleration (its next first guess)
+    # lack that field: it starts at zero; a field every run needs is a clear error
+    dam_break = scene("dam_break", particle_diameter=0.2)
+    simulation = Simulation(dam_break)
+    for _ in range(3):
+        simulation.step()
+    ds = simulation.checkpoint()
+    assert np.abs(ds.viscous_acceleration.values).max() > 0
+    older = Simulation(dam_break, checkpoint=ds.drop_vars("viscous_acceleration"))
+    record = older.step()
+    assert record.viscosity_iterations > 0 and not record.unconverged
+    assert np.abs(older.checkpoint().viscous_acceleration.values).max() > 0
+    with pytest.raises(SimulationError, match="lacks the particle field 'pressure'"):
+        Simulation(dam_break, checkpoint=ds.drop_vars("pressure"))

@@ -156,7 +156,7 @@ class Simulation:
         return ds
 
     def restore(self, ds: xr.Dataset) -> None:
-        self.state.load({name: ds[name].values for name in self.state.carried},
+        self.state.load({name: ds[name].values for name in self.state.carried if name in ds},
                         int(ds.attrs["next_id"]))
         self.time = float(ds.attrs["time"])
         self.steps = int(ds.attrs["steps"])

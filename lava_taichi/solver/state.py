@@ -27,6 +27,7 @@ class Registered:
     snapshot: str | None = None     # its variable in snapshots (None: not exported)
     attrs: tuple = ()               # (key, value) attributes of that variable (units, long_name)
     backup: bool = False            # restored when a step is retried with a smaller dt
+    optional: bool = False          # may be missing from older checkpoints (then starts at zero)
 
 
 @ti.data_oriented
@@ -139,6 +140,11 @@ class ParticleState:
         if n > self.capacity:
             raise SimulationError(f"a checkpoint of {n} particles does not fit capacity {self.capacity}")
         for name, f in self.carried.items():
+            if name not in arrays:
+                if not self.registered[name].optional:
+                    raise SimulationError(f"the checkpoint lacks the particle field {name!r}")
+                f.fill(0)
+                continue
             full = f.to_numpy()
             full[:n] = arrays[name]
             f.from_numpy(full)

@@ -23,7 +23,13 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
 * the first guess is the velocity at the start of the step, not b: in a creeping flow it is
   within a few per cent of the answer at any dt (the previous step's change, used before, was
   off by the ratio of the time steps whenever dt changed, and sent the Colima dome preview to
-  650 m/s);
+  650 m/s). To it is added dt times the previous solve's velocity change per second (its mean
+  acceleration), so the guess follows a flow that accelerates at any dt; dt grows by at most
+  simulation.DT_GROWTH a step (but for the step after one shortened to land on a snapshot), so
+  the previous step's solver error is rarely amplified by more than that. It
+  cut the viscosity iterations of the d = 0.05 / 0.025 m dam break from 13.8 / 21.7 to 8.4 /
+  14.3 a step (front -1.7 / -0.4 %, profile 5.4 / 4.1 %), of the model 3, Colima and St Helens
+  previews from 35.8 / 25.0 / 29.2 to 27.7 / 22.6 / 23.0, with the same health;
 * the solve stops on the velocity error, in m/s, below ``viscosity_tolerance`` times the RMS
   speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The residual
   |r| says nothing there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured on the Colima
@@ -88,6 +94,8 @@ class ImplicitViscosity:
         vec = lambda: ti.Vector.field(3, float, capacity)  # noqa: E731
         self.solution, self.residual, self.z, self.w, self.p, self.q = (vec() for _ in range(6))
         self.start = vec()
+        self.acceleration = vec()  # the last solve's (solution - start) / dt: the next guess
+        state.register("viscous_acceleration", self.acceleration, backup=True, optional=True)
         self.moved = vec()  # the solution's change since the last check
         self.d = particle_diameter
         self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
@@ -142,10 +150,12 @@ class ImplicitViscosity:
     @ti.kernel
     def _setup(self, n: ti.i32, dt: float):
         """Couplings, preconditioner and r = b - A x for the first guess x = the start velocity
-        (a particle with prescribed velocity keeps it: its row leaves the system)."""
+        plus dt times the previous solve's acceleration (a particle with prescribed velocity
+        keeps it: its row leaves the system)."""
         x, b = ti.static(self.state.x, self.state.v)
         for i in range(n):
-            self.solution[i] = b[i] if self.state.is_held(i) else self.start[i]
+            guess = self.start[i] + dt * self.acceleration[i]
+            self.solution[i] = b[i] if self.state.is_held(i) else guess
             self.moved[i] = ti.Vector.zero(float, 3)
         for scalar in ti.static([getattr(self, name) for name in SCALARS]):
             scalar[None] = 0.0
@@ -241,9 +251,10 @@ class ImplicitViscosity:
                 self.alpha[None] = gamma_new / denominator if denominator > 0.0 else 0.0
 
     @ti.kernel
-    def _finish(self, n: ti.i32):
+    def _finish(self, n: ti.i32, dt: float):
         for i in range(n):
             self.state.v[i] = self.solution[i]
+            self.acceleration[i] = (self.solution[i] - self.start[i]) / dt
 
     def solve(self, n: int, dt: float) -> tuple[int, bool]:
         """Replace the velocities v by the solution of A v_new = v; return the CG iterations
@@ -258,7 +269,7 @@ class ImplicitViscosity:
             self._chunk(n, dt, tolerance * tolerance, max_iterations)
             if not self.active[None]:
                 break
-        self._finish(n)
+        self._finish(n, dt)
         return int(self.iterations[None]), bool(self.converged[None])
 
     @ti.kernel
