@@ -26,10 +26,10 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
   650 m/s). To it is added dt times the previous solve's velocity change per second (its mean
   acceleration), so the guess follows a flow that accelerates at any dt; dt grows by at most
   simulation.DT_GROWTH a step (but for the step after one shortened to land on a snapshot), so
-  the previous step's solver error is rarely amplified by more than that. It
-  cut the viscosity iterations of the d = 0.05 / 0.025 m dam break from 13.8 / 21.7 to 8.4 /
-  14.3 a step (front -1.7 / -0.4 %, profile 5.4 / 4.1 %), of the model 3, Colima and St Helens
-  previews from 35.8 / 25.0 / 29.2 to 27.7 / 22.6 / 23.0, with the same health;
+  the previous step's solver error is rarely amplified by more than that. It cut the viscosity
+  iterations of the d = 0.05 / 0.025 m dam break from 13.8 / 21.7 to 8.5 / 13.9 a step (front
+  -1.4 / -0.5 %, profile 5.4 / 4.0 %) and those of the model 3, Colima and St Helens previews
+  from 35.8 / 25.0 / 29.2 to 27.6 / 22.6 / 23.1, with the same health;
 * the solve stops on the velocity error, in m/s, below ``viscosity_tolerance`` times the RMS
   speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The residual
   |r| says nothing there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured on the Colima
