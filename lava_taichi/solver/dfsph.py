@@ -23,10 +23,11 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   gravity not balanced before the viscosity solve is partly held by viscous friction with the
   solids, so a resting pool at 1e3 Pa s (576 particles) carries ~45 % of its weight by
   viscosity and circulates (before the over-relaxation below: wall layer up 16 mm/s, middle
-  down 10 mm/s, fastest particle 43 mm/s; now 17, 11 and 49 mm/s). Neither the density tolerance (1e-3 to 1e-5: 46-44 mm/s) nor the one-sided clamp
-  (a clamp on P >= 0 instead, signed error, relaxation 0.5: 44 mm/s) is the cause; solving the
-  density before the viscosity as well cuts it to 12 mm/s but puts the d = 0.05 m dam-break
-  front +2.8 % ahead (profile 8.1-8.5 %, from 6.1-6.4 %), so it is not done.
+  down 10 mm/s, fastest particle 43 mm/s; now 17, 11 and 49 mm/s). Neither the density
+  tolerance (1e-3 to 1e-5: 46-44 mm/s) nor the one-sided clamp (a clamp on P >= 0 instead,
+  signed error, relaxation 0.5: 44 mm/s) is the cause; solving the density before the
+  viscosity as well cuts it to 12 mm/s but puts the d = 0.05 m dam-break front +2.8 % ahead
+  (profile 8.1-8.5 %, from 6.1-6.4 %), so it is not done.
   Two other starts were measured and not kept (the same dam break and pool):
   - the viscosity solve given the full previous pressure, so that it sees the fluid's weight
     balanced, and half of it withdrawn after it (the density iterations then start as now): the
@@ -48,13 +49,14 @@ the Jacobi increment. The DFSPH factor makes plain Jacobi cautious, and 1.5 halv
 iterations of the dam break (density iterations per step at d = 0.1 / 0.05 / 0.025 m: 6.2 / 17.9
 / 43 -> 4.3 / 8.9 / 16.4) and moves it closer to Huppert (1982) at the coarse sizes (front
 +2.6 / +0.8 / -0.3 % -> -0.2..-1.7 / -1.5..-1.7 / -0.6..-0.7 %, profile error 24.3 / 6.7 / 4.3 %
--> 10.2..13.3 / 5.6..6.3 / 4.4..4.6 %, the ranges over repeats). It is path-dependent rather than a looser tolerance: at 10x tighter tolerance the two
-weights still give fronts of +0.8 and -1.7 % at d = 0.05 m (an over-relaxed increment that
-expands a region is never taken back by the one-sided solve). The first iteration stays plain:
-a step of a resting viscous pool that needs one iteration then moves nobody faster than
-2.5 mm/s (1.7 mm/s unrelaxed; 6.6 mm/s with the first iteration relaxed as well). Weights of
-1.25, 1.3, 1.8 and 2.0 (the first iteration relaxed too) gave 10.4, 9.7, 7.6 and 7.1 iterations
-at d = 0.05 m, with fronts of -1.7 to -2.0 %.
+-> 10.2..13.3 / 5.6..6.3 / 4.4..4.6 %, the ranges over repeats). It is path-dependent rather
+than a looser tolerance: at 10x tighter tolerance the two weights still give fronts of +0.8 and
+-1.7 % at d = 0.05 m (an over-relaxed increment that expands a region is never taken back by
+the one-sided solve). The first iteration stays plain: a step of a resting viscous pool that
+needs one iteration then moves nobody faster than 2.5 mm/s (1.7 mm/s unrelaxed; 6.6 mm/s with
+the first iteration relaxed as well). Weights of 1.25, 1.3, 1.8 and 2.0 (the first iteration
+relaxed too) gave 10.4, 9.7, 7.6 and 7.1 iterations at d = 0.05 m, with fronts of -1.7 to
+-2.0 %.
 
 Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
 so Python reads one flag per chunk instead of an error per iteration.
