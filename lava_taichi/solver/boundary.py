@@ -206,26 +206,28 @@ class Boundary:
                     psi += ground * v
                     grad += ground * g
                     friction += ground * f
-            for e in range(self.pair_count):
-                a, b = self.pairs[e][0], self.pairs[e][1]
-                s1, s2 = self.distance(x[i], a), self.distance(x[i], b)
-                if s1 < r and s2 < r:
-                    n1, n2 = self.plane_normal[a], self.plane_normal[b]
-                    t = n1.cross(n2)
-                    w = self.wedge_lookup(s1, s2)
-                    psi -= w[0]
-                    grad -= (w[1] * n1 + w[2] * n2) / r
-                    friction -= (w[3] * n1.outer_product(n1) + w[4] * n2.outer_product(n2)
-                                 + w[5] * (n1.outer_product(n2) + n2.outer_product(n1))
-                                 + w[6] * t.outer_product(t))
-            for e in range(self.triple_count):
-                a, b, c = self.triples[e][0], self.triples[e][1], self.triples[e][2]
-                s1, s2, s3 = self.distance(x[i], a), self.distance(x[i], b), self.distance(x[i], c)
-                if s1 < r and s2 < r and s3 < r:
-                    v = self.corner_lookup(s1, s2, s3)
-                    psi += v[0]
-                    grad += (v[1] * self.plane_normal[a] + v[2] * self.plane_normal[b]
-                             + v[3] * self.plane_normal[c]) / r
+            if ti.static(self.pair_count):  # box edges: compiled only for a scene that has them
+                for e in range(self.pair_count):
+                    a, b = self.pairs[e][0], self.pairs[e][1]
+                    s1, s2 = self.distance(x[i], a), self.distance(x[i], b)
+                    if s1 < r and s2 < r:
+                        n1, n2 = self.plane_normal[a], self.plane_normal[b]
+                        t = n1.cross(n2)
+                        w = self.wedge_lookup(s1, s2)
+                        psi -= w[0]
+                        grad -= (w[1] * n1 + w[2] * n2) / r
+                        friction -= (w[3] * n1.outer_product(n1) + w[4] * n2.outer_product(n2)
+                                     + w[5] * (n1.outer_product(n2) + n2.outer_product(n1))
+                                     + w[6] * t.outer_product(t))
+            if ti.static(self.triple_count):
+                for e in range(self.triple_count):
+                    a, b, c = self.triples[e][0], self.triples[e][1], self.triples[e][2]
+                    s1, s2, s3 = self.distance(x[i], a), self.distance(x[i], b), self.distance(x[i], c)
+                    if s1 < r and s2 < r and s3 < r:
+                        v = self.corner_lookup(s1, s2, s3)
+                        psi += v[0]
+                        grad += (v[1] * self.plane_normal[a] + v[2] * self.plane_normal[b]
+                                 + v[3] * self.plane_normal[c]) / r
             self.psi[i] = psi
             self.grad[i] = grad
             self.friction[i] = friction
