@@ -10,9 +10,15 @@
   (the first step's, and the median and peak over the second half), and the mean vertical
   velocity over the second half of the layer on the side walls and of the lava a support radius
   away from them (a circulation, when they differ in sign); at 1e3 Pa s also with the step
-  capped at 0.005 s.
+  capped at 0.005 s;
+* a slow laboratory-scale current from a vent on a 5 degree plane (mu = 1 Pa s, d = 1 mm, the
+  step free to grow to 0.5 s): whether the CFL step follows the flow or a few fast particles. Over
+  60 steps after 8 s: the fastest particle of each step against the 99th percentile and the
+  median speed of the released lava, where the five fastest are (over the vent's conduit or
+  not), and the step taken against the one the 99th percentile would allow.
 Writes benchmarks/results/stress.json and stress.png and prints a summary; ``--rest-only`` runs
-only the last part, prints it and writes it to resting_noise.json. ``--reference`` adds the same
+only the resting pools, prints them and writes them to resting_noise.json; ``--current-only``
+the current, to current_noise.json. ``--reference`` adds the same
 pool in SPLisHSPlasH 2.19 (benchmarks/splishsplash_reference.py --walls, its settings as in
 benchmarks/dam_break.py): the same lattice, the walls half a particle diameter beyond its outer
 centres (SPLisHSPlasH's own spacing; at our 0.315 d its particles average 11.8 m/s over the
@@ -104,6 +110,41 @@ def reference_noise(viscosity: float, max_time_step: float, end_time: float = 3.
             "peak_step_max_speed": float(late.max())}
 
 
+# A current a few particles thick, fed at 2 mm/s through a vent of 1 cm radius.
+CURRENT = {"particle_diameter": 0.001, "viscosity": 1.0, "vent_radius": 0.01,
+           "vent_velocity": 0.002, "slope_angle": 5.0, "domain_half_width": 0.15,
+           "max_time_step": 0.5, "end_time": 100.0}
+
+
+def current_noise(spin_up: float = 8.0, probe_steps: int = 60) -> dict:
+    """Fastest particle against the bulk of a slow vent-fed current, step by step."""
+    script = lt.load_script(ROOT / "scenes" / "vent_on_plane.py")
+    params = lt.resolve(script.PARAMETERS, CURRENT)
+    simulation = lt.Simulation(script.build(params))
+    simulation.run(spin_up)
+    state = simulation.state
+    fastest, p99, median, near_vent = [], [], [], []
+    for _ in range(probe_steps):
+        simulation.step()
+        values = state.read({"x": state.x, "v": state.v, "held": state.held,
+                             "alive": state.alive})
+        lava = (values["alive"] > 0) & (values["held"] == 0)
+        x, speed = values["x"][lava], np.linalg.norm(values["v"][lava], axis=1)
+        axis_distance = np.hypot(x[:, 0] - params.vent_x, x[:, 1] - params.vent_y)
+        fastest.append(speed.max())
+        p99.append(np.percentile(speed, 99))
+        median.append(np.median(speed))
+        near_vent.extend(axis_distance[np.argsort(speed)[-5:]] < 1.2 * params.vent_radius)
+    records = simulation.records[-probe_steps:]
+    dt = float(np.mean([r.dt for r in records]))
+    flow_dt = params.cfl_number * simulation.support_radius / float(np.median(p99))
+    return {"parameters": CURRENT, "time": simulation.time, "particles": simulation.particle_count,
+            "steps": simulation.steps, "median_step_max_speed": float(np.median(fastest)),
+            "median_p99_speed": float(np.median(p99)), "median_speed": float(np.median(median)),
+            "fastest_five_over_conduit": float(np.mean(near_vent)),
+            "mean_dt": dt, "dt_the_p99_speed_allows": min(flow_dt, params.max_time_step)}
+
+
 def plot(result: dict, path: Path) -> None:
     plt = pyplot()
     pool, rows = result["quiescent_pool"], result["viscosity_range"]
@@ -153,24 +194,32 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=10000)
     parser.add_argument("--rest-only", action="store_true",
                         help="only the resting pool's fastest speeds at 1e3 and 1e6 Pa s, printed")
+    parser.add_argument("--current-only", action="store_true",
+                        help="only the slow vent-fed current, printed")
     parser.add_argument("--reference", action="store_true",
                         help="the resting pool in SPLisHSPlasH 2.19 as well")
     args = parser.parse_args()
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    if args.current_only:
+        current = current_noise()
+        (out / "current_noise.json").write_text(json.dumps(current, indent=2))
+        print(json.dumps(current, indent=2))
+        return
     rest = [resting_noise(mu, cap) for mu, cap in REST_CASES]
     if args.reference:
         rest += [reference_noise(mu, cap) for mu, cap in REST_CASES]
-    out = ROOT / "benchmarks" / "results"
-    out.mkdir(parents=True, exist_ok=True)
     if args.rest_only:
         (out / "resting_noise.json").write_text(json.dumps(rest, indent=2))
         print(json.dumps(rest, indent=2))
         return
     result = {"quiescent_pool": quiescent(args.steps), "viscosity_range": viscosity_range(),
-              "resting_noise": rest}
+              "resting_noise": rest, "current_noise": current_noise()}
     (out / "stress.json").write_text(json.dumps(result, indent=2))
     plot(result, out / "stress.png")
     print(json.dumps({"quiescent_pool": {k: v for k, v in result["quiescent_pool"].items()
-                                         if "every" not in k}, "resting_noise": rest}, indent=2))
+                                         if "every" not in k}, "resting_noise": rest,
+                      "current_noise": result["current_noise"]}, indent=2))
 
 
 if __name__ == "__main__":
