@@ -55,7 +55,10 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   into the symmetric pair form, as its WCSPH does) the floor layer of the pool is held by
   pressure instead of by the contact limit, and the pool's fastest particle falls from 48.7 / 275
   to 36.5 / 201 mm/s (d = 0.05 / 0.025 m), but the dam break lags: front -2.23 / -0.99 %,
-  profile 6.78 / 5.24 %.
+  profile 6.78 / 5.24 %. The solid's pressure extrapolated from the lava (Band et al. 2018: the
+  doubled term plus the hydrostatic pressure inside the solid, in closed form for a half-space)
+  gives 36.1 / 171 mm/s, with the dam break further behind (front -1.98 / -1.15 %, profile
+  7.31 / 5.41 %).
 
 The density iterations after the first are over-relaxed: each adds OVER_RELAXATION = 1.5 times
 the Jacobi increment. The DFSPH factor makes plain Jacobi cautious, and 1.5 halves the
