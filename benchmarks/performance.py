@@ -41,8 +41,10 @@ SCENE = ROOT / "scenes" / "dam_break.py"
 
 def passes(record) -> int:
     """Neighbour passes of one step: density, divergence (2 per iteration), density warm start
-    (2) and iterations (2 each), viscosity set-up (2) and iterations (1 each)."""
-    return 1 + 2 * record.divergence_iterations + 2 + 2 * record.density_iterations + \
+    (2) and iterations before and after the viscosity (2 each), viscosity set-up (2) and
+    iterations (1 each)."""
+    return 1 + 2 * record.divergence_iterations + 2 + \
+        2 * (record.density_iterations + record.balance_iterations) + \
         (2 + record.viscosity_iterations if record.viscosity_iterations else 0)
 
 

@@ -64,7 +64,7 @@ def test_dam_break_output_format_and_mass(dam_break_run):
     diagnostics = xr.open_dataset(dam_break_run / "diagnostics.nc")
     for name in ("time", "dt", "particles", "max_speed", "kinetic_energy", "density_error_mean",
                  "density_error_max", "divergence_iterations", "viscosity_iterations",
-                 "density_iterations", "wall_time"):
+                 "density_iterations", "balance_iterations", "wall_time"):
         assert name in diagnostics
     assert float(diagnostics.time[-1]) == pytest.approx(2.915, abs=1e-12)
     cap = params["max_time_step"]["value"]

@@ -130,7 +130,7 @@ def test_a_retried_step_is_the_step_at_half_the_dt(monkeypatch):
     retried, x_retried = fifth_step(inject=True)
     assert retried.rejected_steps == 1 and retried.dt == fresh.dt
     assert fresh.divergence_iterations > 0
-    assert (retried.divergence_iterations, retried.viscosity_iterations,
-            retried.density_iterations) == (fresh.divergence_iterations,
-                                            fresh.viscosity_iterations, fresh.density_iterations)
+    solves = ("divergence_iterations", "viscosity_iterations", "density_iterations",
+              "balance_iterations")
+    assert [getattr(retried, s) for s in solves] == [getattr(fresh, s) for s in solves]
     assert np.array_equal(x_retried, x_fresh)

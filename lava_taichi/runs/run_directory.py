@@ -22,7 +22,8 @@ SNAPSHOT_DIGITS = 6
 DIAGNOSTIC_UNITS = {
     "time": "s", "dt": "s", "particles": "1", "max_speed": "m s-1", "kinetic_energy": "J",
     "density_error_mean": "1", "density_error_max": "1", "divergence_iterations": "1",
-    "viscosity_iterations": "1", "density_iterations": "1", "viscosity_capped": "1",
+    "viscosity_iterations": "1", "density_iterations": "1", "balance_iterations": "1",
+    "viscosity_capped": "1",
     "removed": "1", "removed_below": "1", "pushed_out": "1", "emitted_volume": "m3", "rejected_steps": "1",
     "unconverged": "1", "wall_time": "s",
 }

@@ -25,9 +25,12 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   viscosity and circulates (before the over-relaxation below: wall layer up 16 mm/s, middle
   down 10 mm/s, fastest particle 43 mm/s; now 17, 11 and 49 mm/s). Neither the density
   tolerance (1e-3 to 1e-5: 46-44 mm/s) nor the one-sided clamp (a clamp on P >= 0 instead,
-  signed error, relaxation 0.5: 44 mm/s) is the cause; solving the density before the
-  viscosity as well cuts it to 12 mm/s but puts the d = 0.05 m dam-break front +2.8 % ahead
-  (profile 8.1-8.5 %, from 6.1-6.4 %), so it is not done.
+  signed error, relaxation 0.5: 44 mm/s) is the cause. Solving the density before the
+  viscosity as well cut it to 12 mm/s, but before the over-relaxation below it put the
+  d = 0.05 m dam-break front +2.8 % ahead (profile 8.1-8.5 %, from 6.1-6.4 %). With the
+  over-relaxation it does not (front -0.14 %, profile 4.63 %), and the step now does it
+  (simulation.py). The measurements that follow in this docstring were made with the density
+  solved only after the viscosity.
   Two other starts were measured and not kept (the same dam break and pool):
   - the viscosity solve given the full previous pressure, so that it sees the fluid's weight
     balanced, and half of it withdrawn after it (the density iterations then start as now): the

@@ -7,14 +7,34 @@ One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 
 3. time step from the CFL condition dt <= cfl_number r / max|v|, capped by max_time_step and
    by DT_GROWTH times the previous step;
 4. divergence-free solve;
-5. gravity, and half the previous step's pressure (the warm start of the constant-density
-   solve), which balances most of the hydrostatic part of gravity before any viscosity acts;
+5. gravity, half the previous step's pressure (the warm start of the constant-density solve)
+   and constant-density iterations to BALANCE_TOLERANCE times the density tolerance: the
+   pressure takes the lava's weight before any viscosity acts (see below);
 6. the implicit viscosity solve (eq. 7-8), started from the velocity at the start of the step
    and stopped on its velocity error in m/s (viscosity.py: what a stiff dome at dt = 50 s needs);
-7. the constant-density iterations (eq. 6), last, so the velocity that moves the particles
-   keeps the density at rho0 (viscosity after them dilated the lava by ~2 %);
+7. the constant-density iterations (eq. 6) again, to the density tolerance, last, so the
+   velocity that moves the particles keeps the density at rho0 (viscosity after them dilated
+   the lava by ~2 %);
 8. the approach to solids limited, advection x += dt v (eq. 9), then age and crystallization
    (rheology.py).
+
+Why the density is solved on both sides of the viscosity (a block Gauss-Seidel sweep of the
+coupled pressure-viscosity system). With gravity balanced only by the warm start, the viscosity
+solve saw the lava falling and the no-slip solids held about 58 % of a resting pool's weight by
+friction, weight that pressure should hold; the density solve then turned what was left of the
+fall into a steady circulation and, over a vent's conduit (whose prescribed particles give no
+pressure back), into sideways motion. Solved first to 30x the tolerance (a mean density error
+of 0.3 %), the pressure leaves the viscosity the flow itself. Measured, against the solver with
+the density solved only after the viscosity: the resting pool at 1e3 Pa s (benchmarks/stress.py)
+moves at a mean 3.3 / 3.6 mm/s with its fastest particle at 13.9 / 16.2 mm/s (median over
+1.5-3 s) at d = 0.05 / 0.025 m, against 16.6 / 34 and 48.7 / 272 mm/s; a slow vent-fed current's
+CFL step follows the lava's 99th percentile speed within 19 % instead of at 1.9x below it; the
+dam break (against Huppert 1982) has front / profile errors of -3.25 / 9.87 %, -0.14 / 4.63 % and
++0.86 / 4.13 % at d = 0.1, 0.05, 0.025 m, against -1.23 / 10.64, -1.43 / 5.35 and -0.53 / 4.02 %,
+for 1.4 / 2.5 / 3.7 more density iterations a step (it takes fewer steps at d = 0.025 m, 259
+instead of 278). Solved to 10x the tolerance the pool is as quiet, but the d = 0.05 m profile error
+is 6.42 % (3.8 iterations more); to 100x the solve stops before its first iteration. The full
+previous pressure as the warm start, with this solve, puts the d = 0.05 m front 5.2 % ahead.
 
 Steps 4-7 are retried with half the dt when a solver ends at its cap, when a particle would
 move farther than a support radius, or faster than the scene's physics allows (a blow-up: if
@@ -64,6 +84,9 @@ CONTACT_LAYERS = 0.25
 # Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
 # on the resting pools and the dam-break columns measured (d = 0.05-0.1 m); the rest is a margin.
 SETTLE_PASSES = 8
+# The density solve before the viscosity solve stops at this many times density_tolerance: it
+# only has to take the weight off the viscosity solve; the solve after it meets the tolerance.
+BALANCE_TOLERANCE = 30.0
 
 
 @dataclass
@@ -78,6 +101,7 @@ class StepRecord:
     divergence_iterations: int
     viscosity_iterations: int
     density_iterations: int
+    balance_iterations: int  # density iterations before the viscosity solve (BALANCE_TOLERANCE)
     viscosity_capped: int
     removed: int         # particles removed so far: left the domain (its window or floor)
     removed_below: int   # of those, the ones that left under the domain's floor
@@ -280,7 +304,7 @@ class Simulation:
         rejected = 0
         self.backup.save(n)
         while True:
-            div_it, visc_it, dens_it, converged = self._solve(n, dt)
+            div_it, visc_it, dens_it, balance_it, converged = self._solve(n, dt)
             speed, fastest, top = self.motion.fastest(n)
             bound = self.speed_bound(top)
             resolved = speed * dt <= MAX_STEP_DISPLACEMENT * self.support_radius
@@ -318,8 +342,8 @@ class Simulation:
             time=self.time, dt=dt, particles=self.state.n - left, max_speed=max_speed,
             kinetic_energy=energy, density_error_mean=excess_mean, density_error_max=excess_max,
             divergence_iterations=div_it, viscosity_iterations=visc_it,
-            density_iterations=dens_it, viscosity_capped=capped, removed=self.removed,
-            removed_below=self.removed_below, pushed_out=int(self.boundary.pushed_out[None]),
+            density_iterations=dens_it, balance_iterations=balance_it, viscosity_capped=capped,
+            removed=self.removed, removed_below=self.removed_below, pushed_out=int(self.boundary.pushed_out[None]),
             emitted_volume=self.emitted_volume, rejected_steps=rejected,
             unconverged=int(not converged), wall_time=wallclock.perf_counter() - started)
         self.records.append(record)
@@ -336,9 +360,10 @@ class Simulation:
                 f"{dt:.3g} s after "
                 f"{retries} retries with half the step: the run is unstable")
 
-    def _solve(self, n: int, dt: float) -> tuple[int, int, int, bool]:
-        """The solves of one step; the last value tells whether every solver met its tolerance
-        within its cap."""
+    def _solve(self, n: int, dt: float) -> tuple[int, int, int, int, bool]:
+        """The solves of one step: the iterations of the divergence, viscosity, density and
+        balancing density solves, and whether every solver but the balancing one met its
+        tolerance within its cap."""
         with self.timer("divergence solve"):
             div_it, converged = self.pressure_solver.solve_divergence(n, dt)
         if self.viscosity_solver is not None:
@@ -346,6 +371,8 @@ class Simulation:
         with self.timer("density solve"):
             self.motion.add_gravity(n, dt)
             self.pressure_solver.warm_start_density(n, dt)
+            balance_it, _ = self.pressure_solver.solve_density(
+                n, dt, tolerance=BALANCE_TOLERANCE * self.params.density_tolerance)
         visc_it = 0
         if self.viscosity_solver is not None:
             with self.timer("viscosity solve"):
@@ -353,7 +380,7 @@ class Simulation:
                 converged &= visc_ok
         with self.timer("density solve"):
             dens_it, dens_ok = self.pressure_solver.solve_density(n, dt)
-        return div_it, visc_it, dens_it, bool(converged and dens_ok)
+        return div_it, visc_it, dens_it, balance_it, bool(converged and dens_ok)
 
     def run(self, until: float, on_step=None, view=None) -> None:
         """Step until ``time == until`` exactly (the last steps are shortened to land on it).
