@@ -64,7 +64,7 @@ def one_run(d: float, overrides: dict, label: str) -> dict:
         "time_per_step": stepping / (len(records) - 1),
         "time_per_simulated_second": stepping / (simulation.time - records[0].time),
         "iterations": {name: float(np.mean([getattr(r, f"{name}_iterations") for r in records]))
-                       for name in ("divergence", "viscosity", "density")},
+                       for name in ("divergence", "viscosity", "balance", "density")},
         "front_error": profile.front_error, "profile_error": profile.profile_error,
         "settings": {k: params[k] for k in ("max_time_step", "density_tolerance",
                                              "divergence_tolerance", "viscosity_tolerance",
@@ -127,12 +127,12 @@ def median_run(runs: list[dict]) -> dict:
 
 def table(rows: list[dict]) -> str:
     lines = ["| code | d (m) | particles | steps | wall time (s) | ms/step | s per simulated s "
-             "| iterations div/visc/dens | front error | profile error |",
+             "| iterations div/visc/bal/dens | front error | profile error |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         its = r.get("iterations")
-        its = "/".join(f"{its[k]:.1f}" for k in ("divergence", "viscosity", "density")) \
-            if its else "–"
+        its = "/".join(f"{its[k]:.1f}" if k in its else "–"
+                       for k in ("divergence", "viscosity", "balance", "density")) if its else "–"
         lines.append(
             f"| {r['code']} | {r['particle_diameter']:g} | {r['particles']} | {r['steps']} | "
             f"{r['wall_time']:.2f} | {1e3 * r['time_per_step']:.1f} | "

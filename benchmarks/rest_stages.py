@@ -4,8 +4,9 @@
 
 The resting pool (scenes/resting_pool.py) settles for 1.5 s; over the next second the velocities
 are read after each part of every step: the divergence solve, gravity with the pressure warm
-start, the viscosity solve, the density solve, and the advection's limit on the approach to the
-solids (what the next step starts from). Medians over the steps of:
+start, the density solve that balances the weight, the viscosity solve, the final density solve,
+and the advection's limit on the approach to the solids (what the next step starts from). Medians
+over the steps of:
 
 * the mean vertical velocity and the fastest particle after each part;
 * the share of the weight the viscosity solve hands to the solids: how much of the fall it
@@ -30,8 +31,8 @@ import lava_taichi as lt
 from lava_taichi.viz.figures import pyplot, save
 
 ROOT = Path(__file__).resolve().parents[1]
-PARTS = ("start", "after divergence", "after gravity and warm start", "after viscosity",
-         "after density")
+PARTS = ("start", "after divergence", "after gravity and warm start", "after balance",
+         "after viscosity", "after density")
 PLACES = ("floor", "side wall", "edge or corner", "free surface", "inside")
 
 
@@ -65,11 +66,20 @@ def stages(d: float, viscosity: float) -> dict:
             if name == "after divergence":
                 current.clear()
                 current["start"] = velocities()
-            elif name == "after viscosity":
-                current["after gravity and warm start"] = velocities()
             result = solve(*args, **kwargs)
             current[name] = velocities()
-            if name == "after density":
+            return result
+        return wrapped
+
+    def after_density(solve):
+        """The step's first density solve balances the weight; its second one ends the step."""
+        def wrapped(*args, **kwargs):
+            balance = "after balance" not in current
+            if balance:
+                current["after gravity and warm start"] = velocities()
+            result = solve(*args, **kwargs)
+            current["after balance" if balance else "after density"] = velocities()
+            if not balance:
                 current["x"] = state.read({"x": state.x})["x"][: state.n].copy()
                 current["dt"] = args[1]
                 steps.append(dict(current))
@@ -79,7 +89,7 @@ def stages(d: float, viscosity: float) -> dict:
     pressure, viscous = simulation.pressure_solver, simulation.viscosity_solver
     pressure.solve_divergence = after("after divergence", pressure.solve_divergence)
     viscous.solve = after("after viscosity", viscous.solve)
-    pressure.solve_density = after("after density", pressure.solve_density)
+    pressure.solve_density = after_density(pressure.solve_density)
     simulation.run(2.5)
     half = max(abs(plane.point[0]) for plane in scene.planes)
     places = dict.fromkeys(PLACES, 0)
@@ -95,7 +105,7 @@ def stages(d: float, viscosity: float) -> dict:
     mean_vz = {p: float(np.median([s[p][:, 2].mean() for s in steps])) for p in PARTS}
     fastest = {p: float(np.median([np.linalg.norm(s[p], axis=1).max() for s in steps]))
                for p in PARTS}
-    held = [(s["after viscosity"][:, 2].mean() - s["after gravity and warm start"][:, 2].mean())
+    held = [(s["after viscosity"][:, 2].mean() - s["after balance"][:, 2].mean())
             / (params.gravity * s["dt"]) for s in steps]
     return {"particle_diameter": d, "viscosity": viscosity, "particles": int(state.n),
             "steps": len(steps), "mean_vz": mean_vz, "fastest": fastest,

@@ -62,7 +62,7 @@ def test_a_runny_pool_does_not_circulate():
     # At 1e3 Pa s the no-slip walls held ~58 % of the pool's weight by friction while the
     # viscosity solve ran before any density iteration: a steady circulation, the mean particle
     # at 16.6 mm/s and the fastest of a step at 48.7 mm/s. The density solved on both sides of
-    # the viscosity (simulation.py) leaves 3.3 and 13.9 mm/s.
+    # the viscosity (simulation.py) leaves 4.5 and 13.9 mm/s.
     scene = pool_scene(viscosity=1e3)
     simulation = Simulation(scene)
     simulation.run(1.5)

@@ -28,7 +28,7 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   signed error, relaxation 0.5: 44 mm/s) is the cause. Solving the density before the
   viscosity as well cut it to 12 mm/s, but before the over-relaxation below it put the
   d = 0.05 m dam-break front +2.8 % ahead (profile 8.1-8.5 %, from 6.1-6.4 %). With the
-  over-relaxation it does not (front -0.14 %, profile 4.63 %), and the step now does it
+  over-relaxation it does not (front +0.35 %, profile 5.48 %), and the step now does it
   (simulation.py). The measurements that follow in this docstring were made with the density
   solved only after the viscosity.
   Two other starts were measured and not kept (the same dam break and pool):

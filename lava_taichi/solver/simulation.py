@@ -8,8 +8,8 @@ One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 
    by DT_GROWTH times the previous step;
 4. divergence-free solve;
 5. gravity, half the previous step's pressure (the warm start of the constant-density solve)
-   and constant-density iterations to BALANCE_TOLERANCE times the density tolerance: the
-   pressure takes the lava's weight before any viscosity acts (see below);
+   and constant-density iterations until the fall they leave is within BALANCE_FRACTION of
+   g dt: the pressure takes the lava's weight before any viscosity acts (see below);
 6. the implicit viscosity solve (eq. 7-8), started from the velocity at the start of the step
    and stopped on its velocity error in m/s (viscosity.py: what a stiff dome at dt = 50 s needs);
 7. the constant-density iterations (eq. 6) again, to the density tolerance, last, so the
@@ -23,18 +23,21 @@ coupled pressure-viscosity system). With gravity balanced only by the warm start
 solve saw the lava falling and the no-slip solids held about 58 % of a resting pool's weight by
 friction, weight that pressure should hold; the density solve then turned what was left of the
 fall into a steady circulation and, over a vent's conduit (whose prescribed particles give no
-pressure back), into sideways motion. Solved first to 30x the tolerance (a mean density error
-of 0.3 %), the pressure leaves the viscosity the flow itself. Measured, against the solver with
-the density solved only after the viscosity: the resting pool at 1e3 Pa s (benchmarks/stress.py)
-moves at a mean 3.3 / 3.6 mm/s with its fastest particle at 13.9 / 16.2 mm/s (median over
-1.5-3 s) at d = 0.05 / 0.025 m, against 16.6 / 34 and 48.7 / 272 mm/s; a slow vent-fed current's
-CFL step follows the lava's 99th percentile speed within 19 % instead of at 1.9x below it; the
-dam break (against Huppert 1982) has front / profile errors of -3.25 / 9.87 %, -0.14 / 4.63 % and
-+0.86 / 4.13 % at d = 0.1, 0.05, 0.025 m, against -1.23 / 10.64, -1.43 / 5.35 and -0.53 / 4.02 %,
-for 1.4 / 2.5 / 3.7 more density iterations a step (it takes fewer steps at d = 0.025 m, 259
-instead of 278). Solved to 10x the tolerance the pool is as quiet, but the d = 0.05 m profile error
-is 6.42 % (3.8 iterations more); to 100x the solve stops before its first iteration. The full
-previous pressure as the warm start, with this solve, puts the d = 0.05 m front 5.2 % ahead.
+pressure back), into sideways motion. Solved first until the fall it leaves is within 4 % of
+g dt (BALANCE_FRACTION: a mean density error of 0.04 g dt^2 / d), the pressure leaves the
+viscosity the flow itself. Measured against the solver with the density solved only after the
+viscosity: the resting pool at 1e3 Pa s moves at a mean 4.5 / 5.3 mm/s, its fastest particle at
+13.9 / 21.4 mm/s (median over 1.5-3 s) at d = 0.05 / 0.025 m, against 16.6 / 34 and 48.7 / 272
+mm/s, and at 2.3 / 12.5 mm/s with dt <= 0.005 s (6.3 / 21.9 before); the dam break (Huppert
+1982) has front / profile errors of +0.10 / 15.85 %, +0.35 / 5.48 % and +1.12 / 3.98 % at
+d = 0.1, 0.05, 0.025 m, against -1.23 / 10.64, -1.43 / 5.35 and -0.53 / 4.02 %, for 1.3 / 3.3 /
+6.3 more density iterations a step (in fewer steps at d = 0.025 m, 259 instead of 278). Other
+stops measured: a fixed mean density error of 0.3 % (30x the tolerance) gave the dam break
+-3.25 / 9.87, -0.14 / 4.63 and +0.86 / 4.13 %, but at dt <= 0.005 s it stopped before its first
+iteration and left the pool as noisy as before; 2 % of g dt gave -0.03 / 15.62, +0.36 / 5.92 and
++1.32 / 4.01 %; the full density tolerance (1x) +0.68 / 6.17 % at d = 0.05 m with 6.7 more
+iterations. The full previous pressure as the warm start, with this solve, puts the d = 0.05 m
+front 5.2 % ahead.
 
 Steps 4-7 are retried with half the dt when a solver ends at its cap, when a particle would
 move farther than a support radius, or faster than the scene's physics allows (a blow-up: if
@@ -84,9 +87,11 @@ CONTACT_LAYERS = 0.25
 # Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
 # on the resting pools and the dam-break columns measured (d = 0.05-0.1 m); the rest is a margin.
 SETTLE_PASSES = 8
-# The density solve before the viscosity solve stops at this many times density_tolerance: it
-# only has to take the weight off the viscosity solve; the solve after it meets the tolerance.
-BALANCE_TOLERANCE = 30.0
+# The density solve before the viscosity solve only has to take the weight off the viscosity
+# solve (the solve after it meets density_tolerance): it stops once the fall it leaves is within
+# this fraction of g dt, a mean density error of BALANCE_FRACTION g dt^2 / d (0.3 % at d = 0.05 m
+# and dt = 0.02 s), and never below density_tolerance.
+BALANCE_FRACTION = 0.04
 
 
 @dataclass
@@ -101,7 +106,7 @@ class StepRecord:
     divergence_iterations: int
     viscosity_iterations: int
     density_iterations: int
-    balance_iterations: int  # density iterations before the viscosity solve (BALANCE_TOLERANCE)
+    balance_iterations: int  # density iterations before the viscosity solve (BALANCE_FRACTION)
     viscosity_capped: int
     removed: int         # particles removed so far: left the domain (its window or floor)
     removed_below: int   # of those, the ones that left under the domain's floor
@@ -360,6 +365,11 @@ class Simulation:
                 f"{dt:.3g} s after "
                 f"{retries} retries with half the step: the run is unstable")
 
+    def balance_tolerance(self, dt: float) -> float:
+        """Where the density solve before the viscosity solve stops (BALANCE_FRACTION)."""
+        p = self.params
+        return max(p.density_tolerance, BALANCE_FRACTION * p.gravity * dt**2 / p.particle_diameter)
+
     def _solve(self, n: int, dt: float) -> tuple[int, int, int, int, bool]:
         """The solves of one step: the iterations of the divergence, viscosity, density and
         balancing density solves, and whether every solver but the balancing one met its
@@ -371,8 +381,7 @@ class Simulation:
         with self.timer("density solve"):
             self.motion.add_gravity(n, dt)
             self.pressure_solver.warm_start_density(n, dt)
-            balance_it, _ = self.pressure_solver.solve_density(
-                n, dt, tolerance=BALANCE_TOLERANCE * self.params.density_tolerance)
+            balance_it, _ = self.pressure_solver.solve_density(n, dt, self.balance_tolerance(dt))
         visc_it = 0
         if self.viscosity_solver is not None:
             with self.timer("viscosity solve"):
