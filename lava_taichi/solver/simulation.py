@@ -8,8 +8,8 @@ One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 
    by DT_GROWTH times the previous step;
 4. divergence-free solve;
 5. gravity, half the previous step's pressure (the warm start of the constant-density solve)
-   and constant-density iterations until the fall they leave is within BALANCE_FRACTION of
-   g dt: the pressure takes the lava's weight before any viscosity acts (see below);
+   and constant-density iterations to a mean density error of BALANCE_FRACTION g dt^2 / d: the
+   pressure takes most of the lava's weight before any viscosity acts (see below);
 6. the implicit viscosity solve (eq. 7-8), started from the velocity at the start of the step
    and stopped on its velocity error in m/s (viscosity.py: what a stiff dome at dt = 50 s needs);
 7. the constant-density iterations (eq. 6) again, to the density tolerance, last, so the
@@ -23,9 +23,11 @@ coupled pressure-viscosity system). With gravity balanced only by the warm start
 solve saw the lava falling and the no-slip solids held about 58 % of a resting pool's weight by
 friction, weight that pressure should hold; the density solve then turned what was left of the
 fall into a steady circulation and, over a vent's conduit (whose prescribed particles give no
-pressure back), into sideways motion. Solved first until the fall it leaves is within 4 % of
-g dt (BALANCE_FRACTION: a mean density error of 0.04 g dt^2 / d), the pressure leaves the
-viscosity the flow itself. Measured against the solver with the density solved only after the
+pressure back), into sideways motion. Solved first to a mean density error of 0.04 g dt^2 / d
+(BALANCE_FRACTION: what a fall of 4 % of g dt would give over one diameter), the pressure takes
+most of the weight off the viscosity solve: the solids' share of it by friction falls from 58 %
+to 25 % in the resting pool (benchmarks/rest_stages.py; the mean error is dominated by the layers
+on the solids, so the bulk is left falling at about half its speed). Measured against the solver with the density solved only after the
 viscosity: the resting pool at 1e3 Pa s moves at a mean 4.5 / 5.3 mm/s, its fastest particle at
 13.9 / 21.4 mm/s (median over 1.5-3 s) at d = 0.05 / 0.025 m, against 16.6 / 34 and 48.7 / 272
 mm/s, and at 2.3 / 12.5 mm/s with dt <= 0.005 s (6.3 / 21.9 before); the dam break (Huppert
@@ -88,9 +90,9 @@ CONTACT_LAYERS = 0.25
 # on the resting pools and the dam-break columns measured (d = 0.05-0.1 m); the rest is a margin.
 SETTLE_PASSES = 8
 # The density solve before the viscosity solve only has to take the weight off the viscosity
-# solve (the solve after it meets density_tolerance): it stops once the fall it leaves is within
-# this fraction of g dt, a mean density error of BALANCE_FRACTION g dt^2 / d (0.3 % at d = 0.05 m
-# and dt = 0.02 s), and never below density_tolerance.
+# solve (the solve after it meets density_tolerance): it stops at a mean density error of
+# BALANCE_FRACTION g dt^2 / d, what a fall of this fraction of g dt gives over one diameter
+# (0.3 % at d = 0.05 m and dt = 0.02 s), and never below density_tolerance.
 BALANCE_FRACTION = 0.04
 
 
@@ -348,7 +350,8 @@ class Simulation:
             kinetic_energy=energy, density_error_mean=excess_mean, density_error_max=excess_max,
             divergence_iterations=div_it, viscosity_iterations=visc_it,
             density_iterations=dens_it, balance_iterations=balance_it, viscosity_capped=capped,
-            removed=self.removed, removed_below=self.removed_below, pushed_out=int(self.boundary.pushed_out[None]),
+            removed=self.removed, removed_below=self.removed_below,
+            pushed_out=int(self.boundary.pushed_out[None]),
             emitted_volume=self.emitted_volume, rejected_steps=rejected,
             unconverged=int(not converged), wall_time=wallclock.perf_counter() - started)
         self.records.append(record)
