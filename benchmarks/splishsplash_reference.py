@@ -150,13 +150,17 @@ def main() -> None:
         marks["last"] = now
         marks["steps"] += 1
         t = sph.TimeManager.getCurrent().getTime()
+        record_speeds = args.speeds_from is not None and t >= args.speeds_from
+        last = t >= args.end_time - 1e-9 and "positions" not in marks
+        if not (record_speeds or last):
+            return  # the timed steps of the dam break pay nothing more
         model = sph.Simulation.getCurrent().getFluidModel(0)
-        if args.speeds_from is not None and t >= args.speeds_from:
+        if record_speeds:
             speeds = np.linalg.norm([np.array(model.getVelocity(i))
                                      for i in range(model.numActiveParticles())], axis=1)
             marks["max_speed"].append(float(speeds.max()))
             marks["mean_speed"].append(float(speeds.mean()))
-        if t >= args.end_time - 1e-9 and "positions" not in marks:
+        if last:
             marks["time"] = t
             marks["positions"] = np.array([np.array(model.getPosition(i))
                                            for i in range(model.numActiveParticles())])
