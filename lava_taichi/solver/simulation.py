@@ -26,20 +26,20 @@ fall into a steady circulation and, over a vent's conduit (whose prescribed part
 pressure back), into sideways motion. Solved first to a mean density error of 0.04 g dt^2 / d
 (BALANCE_FRACTION: what a fall of 4 % of g dt would give over one diameter), the pressure takes
 most of the weight off the viscosity solve: the solids' share of it by friction falls from 58 %
-to 25 % in the resting pool (benchmarks/rest_stages.py; the mean error is dominated by the layers
-on the solids, so the bulk is left falling at about half its speed). Measured against the solver with the density solved only after the
-viscosity: the resting pool at 1e3 Pa s moves at a mean 4.5 / 5.3 mm/s, its fastest particle at
-13.9 / 21.4 mm/s (median over 1.5-3 s) at d = 0.05 / 0.025 m, against 16.6 / 34 and 48.7 / 272
-mm/s, and at 2.3 / 12.5 mm/s with dt <= 0.005 s (6.3 / 21.9 before); the dam break (Huppert
-1982) has front / profile errors of +0.10 / 15.85 %, +0.35 / 5.48 % and +1.12 / 3.98 % at
-d = 0.1, 0.05, 0.025 m, against -1.23 / 10.64, -1.43 / 5.35 and -0.53 / 4.02 %, for 1.3 / 3.3 /
-6.3 more density iterations a step (in fewer steps at d = 0.025 m, 259 instead of 278). Other
-stops measured: a fixed mean density error of 0.3 % (30x the tolerance) gave the dam break
--3.25 / 9.87, -0.14 / 4.63 and +0.86 / 4.13 %, but at dt <= 0.005 s it stopped before its first
-iteration and left the pool as noisy as before; 2 % of g dt gave -0.03 / 15.62, +0.36 / 5.92 and
-+1.32 / 4.01 %; the full density tolerance (1x) +0.68 / 6.17 % at d = 0.05 m with 6.7 more
-iterations. The full previous pressure as the warm start, with this solve, puts the d = 0.05 m
-front 5.2 % ahead.
+to 25 % in the resting pool (benchmarks/rest_stages.py; the mean error is dominated by the
+layers on the solids, so the bulk is left falling at about half its speed). Measured against the
+solver with the density solved only after the viscosity: the resting pool at 1e3 Pa s moves at a
+mean 4.5 / 5.3 mm/s, its fastest particle at 13.9 / 21.4 mm/s (median over 1.5-3 s) at d = 0.05
+/ 0.025 m, against 16.6 / 34 and 48.7 / 272 mm/s, and at 2.3 / 12.5 mm/s with dt <= 0.005 s (6.3
+/ 21.9 before); the dam break (Huppert 1982) has front / profile errors of +0.10 / 15.85 %,
++0.35 / 5.48 % and +1.12 / 3.98 % at d = 0.1, 0.05, 0.025 m, against -1.23 / 10.64, -1.43 / 5.35
+and -0.53 / 4.02 %, for 1.3 / 3.3 / 6.3 more density iterations a step (in fewer steps at d =
+0.025 m, 259 instead of 278). Other stops measured: a fixed mean density error of 0.3 % (30x the
+tolerance) gave the dam break -3.25 / 9.87, -0.14 / 4.63 and +0.86 / 4.13 %, but at dt <= 0.005
+s it stopped before its first iteration and left the pool as noisy as before; 2 % of g dt gave
+-0.03 / 15.62, +0.36 / 5.92 and +1.32 / 4.01 %; the full density tolerance (1x) +0.68 / 6.17 %
+at d = 0.05 m with 6.7 more iterations. The full previous pressure as the warm start, with this
+solve, puts the d = 0.05 m front 5.2 % ahead.
 
 Steps 4-7 are retried with half the dt when a solver ends at its cap, when a particle would
 move farther than a support radius, or faster than the scene's physics allows (a blow-up: if
