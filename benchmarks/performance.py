@@ -2,7 +2,8 @@
 
     python benchmarks/performance.py [--sizes 1e4 3e4 1e5 3e5 1e6]
 
-* per-phase wall time and solver iterations on the dam break at d = 0.05 m (steps from t = 1 s);
+* per-phase wall time and solver iterations on the dam break (steps from t = 1 s; d = 0.05 m,
+  ``--particle-diameter`` for others, 0.025 m for the 5e4 particles of the reference table);
 * time per step against particle count N (a cylinder of lava on a floor, particle diameter
   chosen for N, medians over steps after a warm-up) and the fitted exponent of t ~ N^k;
 * bytes per particle by component; Taichi compile time with a cold and a warm offline cache;
@@ -10,8 +11,8 @@
 * Taichi's kernel profiler over the same steps: device time per step by kernel, and kernel
   launches per step.
 ``--sections`` picks some of: phases, compile, scaling, kernels (default all). Writes
-benchmarks/results/performance.json (merged into an earlier one when only some sections run)
-and performance.png.
+benchmarks/results/performance.json (merged into an earlier one when only some sections run or
+another diameter; phases and kernels are kept per diameter) and performance.png.
 """
 
 from __future__ import annotations
@@ -40,17 +41,20 @@ SCENE = ROOT / "scenes" / "dam_break.py"
 
 
 def passes(record) -> int:
-    """Neighbour passes of one step: density, divergence (2 per iteration), density warm start
-    (2) and iterations before and after the viscosity (2 each), viscosity set-up (2) and
-    iterations (1 each)."""
-    return 1 + 2 * record.divergence_iterations + 2 + \
-        2 * (record.density_iterations + record.balance_iterations) + \
-        (2 + record.viscosity_iterations if record.viscosity_iterations else 0)
+    """Neighbour passes of one step: density and factors (1), divergence iterations (2 each and
+    the pass that finds it converged, when it iterates), density warm start (2), the density
+    iterations before and after the viscosity (2 each and one such pass per solve), viscosity
+    set-up (2) and iterations (1 each)."""
+    divergence = 2 * record.divergence_iterations + 1 if record.divergence_iterations else 0
+    density = 2 * (record.density_iterations + record.balance_iterations) + 2
+    viscosity = 2 + record.viscosity_iterations if record.viscosity_iterations else 0
+    return 1 + divergence + 2 + density + viscosity
 
 
-def phases(steps: int = 40) -> dict:
+def phases(particle_diameter: float, steps: int = 40) -> dict:
     script = lt.load_script(SCENE)
-    simulation = lt.Simulation(script.build(lt.resolve(script.PARAMETERS, {})))
+    parameters = lt.resolve(script.PARAMETERS, {"particle_diameter": particle_diameter})
+    simulation = lt.Simulation(script.build(parameters))
     simulation.run(1.0)
     simulation.timer.enabled = True
     first = len(simulation.records)
@@ -65,7 +69,8 @@ def phases(steps: int = 40) -> dict:
         "particles": simulation.particle_count, "steps": steps, "wall_per_step": wall / steps,
         "phases": {k: v / steps for k, v in simulation.timer.totals.items()},
         "iterations": {name: statistics.mean(getattr(r, f"{name}_iterations") for r in records)
-                       for name in ("divergence", "viscosity", "density")},
+                       for name in ("divergence", "viscosity", "balance", "density")},
+        "passes_per_step": statistics.mean(passes(r) for r in records),
         "neighbour_pairs": pairs,
         "pair_evaluations_per_second_per_core": evaluations / wall / (os.cpu_count() or 1),
         "bytes_per_particle": per_particle_bytes(simulation),
@@ -121,7 +126,8 @@ KERNELS = """
 import json, taichi as ti, lava_taichi as lt
 from taichi.lang import impl, kernel_impl
 script = lt.load_script({scene!r})
-simulation = lt.Simulation(script.build(lt.resolve(script.PARAMETERS, {{}})))
+parameters = lt.resolve(script.PARAMETERS, {{'particle_diameter': {particle_diameter!r}}})
+simulation = lt.Simulation(script.build(parameters))
 simulation.run(1.0)
 ti.sync()
 ti.profiler.clear_kernel_profiler_info()
@@ -153,12 +159,13 @@ KERNEL_ROLES = {
 }
 
 
-def kernels(steps: int = 30) -> dict:
+def kernels(particle_diameter: float, steps: int = 30) -> dict:
     """Taichi's kernel profiler (a run of its own, the profiler on) over ``steps`` steps of the
-    d = 0.05 m dam break from t = 1 s: device time per step by role, and kernel launches per
-    step (counted at Taichi's Python launch call)."""
+    dam break from t = 1 s: device time per step by role, and kernel launches per step (counted
+    at Taichi's Python launch call)."""
     env = dict(os.environ, TI_KERNEL_PROFILER="1")
-    out = subprocess.run([sys.executable, "-c", KERNELS.format(scene=str(SCENE), steps=steps)],
+    code = KERNELS.format(scene=str(SCENE), steps=steps, particle_diameter=particle_diameter)
+    out = subprocess.run([sys.executable, "-c", code],
                          env=env, check=True, capture_output=True, text=True).stdout
     launches, records = json.loads(out.strip().splitlines()[-1])
     roles: dict[str, float] = {}
@@ -197,14 +204,17 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=float, nargs="+", default=[1e4, 3e4, 1e5, 3e5, 1e6])
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS))
+    parser.add_argument("--particle-diameter", type=float, default=0.05,
+                        help="the dam break's particle diameter (m) for phases and kernels")
     args = parser.parse_args()
+    d = args.particle_diameter
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     path = out / "performance.json"
     result = json.loads(path.read_text()) if path.is_file() else {}
     if "phases" in args.sections:
-        result["phases"] = p = phases()
-        print(f"\nper phase, dam break d = 0.05 m ({p['particles']} particles, "
+        p = result.setdefault("phases", {})[f"{d:g}"] = phases(d)
+        print(f"\nper phase, dam break d = {d:g} m ({p['particles']} particles, "
               f"{1e3 * p['wall_per_step']:.1f} ms per step):")
         print("| phase | ms per step | share |\n|---|---|---|")
         total = sum(p["phases"].values())
@@ -212,7 +222,8 @@ def main() -> None:
             print(f"| {name} | {1e3 * value:.2f} | {100 * value / total:.0f} % |")
         its = p["iterations"]
         print(f"\nmean iterations: divergence {its['divergence']:.2f}, viscosity "
-              f"{its['viscosity']:.2f}, density {its['density']:.2f}; "
+              f"{its['viscosity']:.2f}, balancing {its['balance']:.2f}, density "
+              f"{its['density']:.2f}; {p['passes_per_step']:.1f} neighbour passes per step, "
               f"{p['pair_evaluations_per_second_per_core'] / 1e6:.0f} M pair evaluations per "
               f"second per core; {sum(p['bytes_per_particle'].values())} bytes per particle "
               f"{p['bytes_per_particle']}")
@@ -221,9 +232,9 @@ def main() -> None:
         print(f"compile and first step: cold cache {c['cold_cache']:.1f} s, warm "
               f"{c['warm_cache']:.1f} s")
     if "kernels" in args.sections:
-        result["kernels"] = k = kernels()
+        k = result.setdefault("kernels", {})[f"{d:g}"] = kernels(d)
         total = sum(k["ms_per_step"].values())
-        print(f"\nkernel time per step, d = 0.05 m ({k['launches_per_step']:.0f} launches "
+        print(f"\nkernel time per step, d = {d:g} m ({k['launches_per_step']:.0f} launches "
               "per step):\n| kernels | ms per step | share |\n|---|---|---|")
         for role, value in k["ms_per_step"].items():
             print(f"| {role} | {value:.2f} | {100 * value / total:.0f} % |")

@@ -384,6 +384,7 @@ class Simulation:
         with self.timer("density solve"):
             self.motion.add_gravity(n, dt)
             self.pressure_solver.warm_start_density(n, dt)
+        with self.timer("balancing density solve"):
             balance_it, _ = self.pressure_solver.solve_density(n, dt, self.balance_tolerance(dt))
         visc_it = 0
         if self.viscosity_solver is not None:
