@@ -57,7 +57,6 @@ def test_pool_at_rest_is_still_at_every_step(viscous_pool):
     assert simulation.records[0].density_error_max <= scene.params.density_tolerance
 
 
-
 def test_a_runny_pool_does_not_circulate():
     # At 1e3 Pa s the no-slip walls held ~58 % of the pool's weight by friction while the
     # viscosity solve ran before any density iteration: a steady circulation, the mean particle
