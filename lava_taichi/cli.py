@@ -11,22 +11,16 @@ from pathlib import Path
 from . import parameters
 from .errors import LavaTaichiError, RunDirectoryError, RunInterrupted, UsageError
 from .runs import health
-from .setup.scene import load_script
+from .setup.scene_script import build_scene, load_scene_script
 
 
 def _run(args) -> int:
     _check_view_options(args)
     if args.resume:
-        from .runs.runner import resume
-
-        simulation = resume(args.resume, progress=not args.quiet)
-        print(f"resumed: {simulation.steps} steps to t = {simulation.time:g} s; output in "
-              f"{args.resume}")
-        print("\n".join(health.describe(simulation.health)))
-        return 0
+        return _resume(args)
     if not args.scene:
         raise UsageError("give a scene script, or --resume DIR")
-    script = load_script(args.scene)
+    script = load_scene_script(args.scene)
     overrides = parameters.parse_assignments(args.set)
     if args.preset:
         presets = getattr(script, "PRESETS", {})
@@ -35,7 +29,7 @@ def _run(args) -> int:
                              f"{', '.join(presets) or 'none'}")
         overrides = {**presets[args.preset], **overrides}
     params = parameters.resolve(script.PARAMETERS, overrides)
-    scene = script.build(params)
+    scene = build_scene(script, params)
     if args.view:
         return _watch(scene, args.field)
     out = Path(args.out) if args.out else Path("runs") / Path(args.scene).stem
@@ -49,10 +43,25 @@ def _run(args) -> int:
     return 0
 
 
+def _resume(args) -> int:
+    """``run --resume DIR [--set end_time=T]``: the run in DIR, continued as it was started."""
+    if args.out or args.preset:
+        raise UsageError("--resume continues the run in its own folder with its own parameters: "
+                         "it does not go with --out or --preset")
+    from .runs.runner import resume
+
+    simulation = resume(args.resume, progress=not args.quiet,
+                        assignments=parameters.parse_assignments(args.set), script=args.scene)
+    print(f"resumed: {simulation.steps} steps to t = {simulation.time:g} s; output in "
+          f"{args.resume}")
+    print("\n".join(health.describe(simulation.health)))
+    return 0
+
+
 def _parameters(args) -> int:
     scene = None
     if args.scene:
-        scene = parameters.resolve(load_script(args.scene).PARAMETERS)
+        scene = parameters.resolve(load_scene_script(args.scene).PARAMETERS)
     print(parameters.markdown_table(scene))
     return 0
 

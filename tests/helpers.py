@@ -26,7 +26,7 @@ def pool_scene(viscosity=1e6, d=0.05, layers=16, depth=0.3, **overrides):
 
 def make_run(path, particle_diameter, datasets):
     """A run folder holding these snapshots, on a floor at z = 0, as a renderer reads it."""
-    directory = RunDirectory(path, resolve({}, {"particle_diameter": particle_diameter}))
+    directory = RunDirectory.start(path, resolve({}, {"particle_diameter": particle_diameter}))
     for k, ds in enumerate(datasets):
         directory.write_snapshot(ds, k)
     (path / "solids.json").write_text(json.dumps(

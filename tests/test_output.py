@@ -22,8 +22,8 @@ def test_existing_run_is_never_overwritten(tmp_path):
     params = resolve({})
     (tmp_path / "snapshots").mkdir()
     (tmp_path / "snapshots" / "000000.nc").write_bytes(b"earlier run")
-    with pytest.raises(RunDirectoryError, match="already holds"):
-        RunDirectory(tmp_path, params)
+    with pytest.raises(RunDirectoryError, match="already holds a run"):
+        RunDirectory.start(tmp_path, params)
     assert (tmp_path / "snapshots" / "000000.nc").read_bytes() == b"earlier run"
 
 

@@ -1,10 +1,15 @@
 """Run a scene to its end time: snapshots on schedule, diagnostics, checkpoints, a progress bar.
 
-A run writes ``checkpoint.nc`` every ``checkpoint_interval`` seconds of wall time, when it ends,
-and on SIGINT or SIGTERM (then it stops cleanly); ``resume(DIR)`` rebuilds the scene from
-``run.json`` and continues from the checkpoint, writing the snapshots still due. With
-``deterministic`` set the resumed run repeats the uninterrupted one bit for bit; otherwise they
-agree to round-off (threads add floating-point sums in varying order).
+A run holds its folder's lock (folder_lock.py) while it writes there, and starts only in a
+folder that holds no other run's results or user's files (run_directory.py). It writes
+``checkpoint.nc`` before its first snapshot, every ``checkpoint_interval`` seconds of wall
+time, when it ends, and on SIGINT or SIGTERM (then it stops cleanly), so a run killed at any
+moment leaves either a checkpoint or nothing to lose. ``resume(DIR)`` rebuilds the scene from
+``run.json``, checks that it is the run that was started (fingerprint.py), and continues from
+the checkpoint, writing the snapshots still due; a run killed before its first checkpoint is
+started again from t = 0. With ``deterministic`` set the resumed run repeats the uninterrupted
+one bit for bit; otherwise they agree to round-off (threads add floating-point sums in varying
+order).
 
 ``run.json`` also records where this process's wall time went (``timing``, in seconds): the
 simulation's set-up (Taichi's start, the fields, the initial settling and the kernels it
@@ -19,17 +24,20 @@ import json
 import signal
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from tqdm import tqdm
 
 from .. import parameters
-from ..errors import RunDirectoryError, RunInterrupted, SimulationError
-from ..setup.scene import Scene, load_script
+from ..errors import RunDirectoryError, RunInterrupted, SimulationError, UsageError
+from ..setup.scene import Scene
+from ..setup.scene_script import build_scene, load_scene_script
 from ..setup.solids import describe
 from ..setup.terrain import terrain_dataset
 from ..solver.simulation import Simulation
-from . import health
+from . import fingerprint, health
+from .folder_lock import FolderLock
 from .run_directory import RunDirectory, read_snapshot, snapshot_times, write_dataset, write_text
 
 
@@ -37,8 +45,15 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
         overrides: dict | None = None) -> Simulation:
     """Simulate ``scene`` from 0 to ``end_time``, writing the run directory ``out``."""
     started = time.time()
+    with FolderLock(out, "run"):
+        directory = RunDirectory.start(out, scene.params,
+                                       fingerprint.start_record(script, overrides))
+        return _start(scene, directory, progress, started)
+
+
+def _start(scene: Scene, directory: RunDirectory, progress: bool, started: float) -> Simulation:
+    """The solids, the terrain, then the simulation from t = 0 (the folder is started)."""
     p = scene.params
-    directory = RunDirectory(out, p)
     if len(scene.positions):
         extent = 4.0 * float(np.ptp(scene.positions, axis=0).max() + p.particle_diameter)
     else:
@@ -46,38 +61,107 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
     info = describe(scene.planes, extent)
     if scene.vents:
         info["vent"] = scene.vents[0].describe()
-    (directory.path / "solids.json").write_text(json.dumps(info))
+    write_text(directory.path / "solids.json", json.dumps(info))
     if scene.terrain is not None:
         write_dataset(terrain_dataset(scene.terrain), directory.path / "terrain.nc")
-    write_text(directory.path / "run.json", json.dumps(
-        {"scene": str(Path(script).resolve()) if script else None, "overrides": overrides or {}}))
     clock = time.perf_counter()
     simulation = Simulation(scene)
     timing = {"started": started, "set_up": time.perf_counter() - clock}
-    return _advance(simulation, directory, first_snapshot=0, progress=progress, timing=timing)
+    return _advance(simulation, directory, kept=[], progress=progress, timing=timing)
 
 
-def resume(out: str | Path, progress: bool = True) -> Simulation:
-    """Continue the run in ``out`` from its last checkpoint."""
+def resume(out: str | Path, progress: bool = True, assignments: dict | None = None,
+           script: str | Path | None = None, say: Callable[[str], None] = print) -> Simulation:
+    """Continue the run in ``out`` from its checkpoint, or start it again from t = 0 if it
+    stopped before its first one (``say`` tells which).
+
+    ``assignments`` may hold a later ``end_time`` (recorded in run.json); any other parameter
+    is refused, as is a ``script`` other than the run's own, or a script or package whose
+    parameters changed since the run started: the result would mix two runs."""
     directory = RunDirectory(out)
     started = time.time()
-    checkpoint_path = directory.path / "checkpoint.nc"
-    if not checkpoint_path.is_file() or not (directory.path / "run.json").is_file():
-        raise RunDirectoryError(f"{directory.path} holds no checkpoint to resume from")
-    run_info = json.loads((directory.path / "run.json").read_text())
-    if not run_info["scene"]:
-        raise RunDirectoryError(f"{directory.path} was not started from a scene script")
-    script = load_script(run_info["scene"])
-    params = parameters.resolve(script.PARAMETERS, run_info["overrides"])
-    checkpoint = read_snapshot(checkpoint_path)
-    clock = time.perf_counter()
-    simulation = Simulation(script.build(params), checkpoint=checkpoint)
-    timing = {"started": started, "set_up": time.perf_counter() - clock}
-    done = [ds for ds in map(read_snapshot, directory.snapshot_paths())
-            if float(ds["time"]) <= simulation.time + 1e-12]
-    simulation.records = [rec for rec in _records(directory) if rec.time <= simulation.time + 1e-12]
-    return _advance(simulation, directory, first_snapshot=len(done), progress=progress,
-                    snapshot_speeds=[fastest_speed(ds) for ds in done], timing=timing)
+    with FolderLock(directory.path, "run"):
+        record = _resumable_record(directory)
+        recorded_script = Path(record["scene"])
+        if script is not None:
+            _check_same_script(directory, record, Path(script))
+        scene_script = load_scene_script(recorded_script)
+        end_time = fingerprint.check_resume_overrides(assignments or {}, directory.params())
+        params = parameters.resolve(scene_script.PARAMETERS, record["overrides"])
+        fingerprint.check_same_run(directory.path, record, recorded_script, params)
+        checkpoint_path = directory.path / "checkpoint.nc"
+        checkpoint = read_snapshot(checkpoint_path) if checkpoint_path.is_file() else None
+        if checkpoint is None and directory.snapshot_paths():
+            raise RunDirectoryError(
+                f"{directory.path} holds {len(directory.snapshot_paths())} snapshots but no "
+                "checkpoint, and a snapshot lacks the state to continue from (the conduit's "
+                "particles, the run's counters): start it again into a new folder, "
+                f"lava-taichi run {recorded_script} --out NEW_DIR" + "".join(
+                    f" --set {k}={v}" for k, v in record["overrides"].items()))
+        if end_time is not None and end_time != params.end_time:
+            before = params.end_time
+            params = _extend(directory, scene_script, record, params, end_time,
+                             float(checkpoint.attrs["time"]) if checkpoint is not None else 0.0)
+            say(f"end_time extended from {before:g} s to {params.end_time:g} s (recorded in "
+                "run.json)")
+        scene = build_scene(scene_script, params)
+        if checkpoint is None:
+            say(f"{directory.path} stopped before its first checkpoint: nothing to resume "
+                "from, so the run starts again from t = 0")
+            return _start(scene, RunDirectory.start(directory.path, params, record), progress,
+                          started)
+        say(f"resuming {directory.path} from its checkpoint at t = "
+            f"{float(checkpoint.attrs['time']):g} s")
+        clock = time.perf_counter()
+        simulation = Simulation(scene, checkpoint=checkpoint)
+        timing = {"started": started, "set_up": time.perf_counter() - clock}
+        kept = [ds for ds in map(read_snapshot, directory.snapshot_paths())
+                if float(ds["time"]) <= simulation.time + 1e-12]
+        simulation.records = [rec for rec in _records(directory)
+                              if rec.time <= simulation.time + 1e-12]
+        return _advance(simulation, directory, kept=kept, progress=progress, timing=timing)
+
+
+def _resumable_record(directory: RunDirectory) -> dict:
+    """run.json of a run started from a scene script, or a one-line refusal."""
+    path = directory.path / "run.json"
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError):
+        raise RunDirectoryError(f"{directory.path} is not a run folder: it has no readable "
+                                "run.json; give the --out of a lava-taichi run") from None
+    if not isinstance(record, dict) or "overrides" not in record:
+        raise RunDirectoryError(f"{directory.path}/run.json is not a run's record; give the "
+                                "--out of a lava-taichi run")
+    if not record.get("scene"):
+        raise RunDirectoryError(f"{directory.path} was not started from a scene script (a run "
+                                "of the Python API): it cannot be resumed from the command line")
+    directory.params()  # its parameters, to compare with
+    return record
+
+
+def _check_same_script(directory: RunDirectory, record: dict, script: Path) -> None:
+    same = script.is_file() and (script.resolve() == Path(record["scene"]).resolve()
+                                 or fingerprint.script_hash(script) == record.get("scene_sha256"))
+    if not same:
+        raise UsageError(f"{directory.path} is a run of {record['scene']}, not of {script}: "
+                         f"--resume continues the run's own scene; drop {script} from the "
+                         "command, or start a new run with another --out")
+
+
+def _extend(directory: RunDirectory, scene_script, record: dict, params, end_time: float,
+            at: float):
+    """A later end_time: recorded in run.json (overrides and history) and params.json."""
+    if end_time < params.end_time:
+        raise UsageError(f"--resume can run longer, not shorter: end_time = {end_time:g} s is "
+                         f"before this run's {params.end_time:g} s")
+    extended = fingerprint.record_extension(record, params.end_time, end_time, at)
+    params = parameters.resolve(scene_script.PARAMETERS, extended["overrides"])
+    write_text(directory.path / "run.json", json.dumps({**record, **extended}, indent=2))
+    write_text(directory.path / "params.json",
+               json.dumps(params.as_json(), indent=2, sort_keys=True))
+    record.update(extended)
+    return params
 
 
 def _records(directory: RunDirectory) -> list:
@@ -98,13 +182,15 @@ def fastest_speed(ds) -> float:
     return float(speeds.max()) if len(speeds) else 0.0
 
 
-def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: int,
-             progress: bool, timing: dict, snapshot_speeds: list[float] | None = None
-             ) -> Simulation:
+def _advance(simulation: Simulation, directory: RunDirectory, kept: list, progress: bool,
+             timing: dict) -> Simulation:
+    """Step to end_time writing the snapshots due after the ``kept`` ones (already written),
+    with a first checkpoint before any snapshot, so that a killed run can always resume."""
     p = simulation.params
     first_record = len(simulation.records)
     writing = 0.0
-    times = snapshot_times(p.end_time, p.snapshot_interval)
+    due = _due_times(snapshot_times(p.end_time, p.snapshot_interval), kept, simulation.time)
+    first_index = len(kept)
     stop = {"signal": None}
 
     def on_signal(number, _frame):
@@ -136,10 +222,12 @@ def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: in
             save()
             last_checkpoint = time.monotonic()
 
-    snapshot_speeds = list(snapshot_speeds or [])
+    snapshot_speeds = [fastest_speed(ds) for ds in kept]
     try:
-        for index in range(first_snapshot, len(times)):
-            simulation.run(times[index], on_step)
+        if not kept:
+            save()
+        for index, at in enumerate(due, start=first_index):
+            simulation.run(at, on_step)
             clock = time.perf_counter()
             snapshot = simulation.dataset()
             directory.write_snapshot(snapshot, index)
@@ -148,8 +236,8 @@ def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: in
             writing += time.perf_counter() - clock
         save()
     except SimulationError as error:
-        kept = "and the last checkpoint " if (directory.path / "checkpoint.nc").is_file() else ""
-        raise SimulationError(f"{error}. The snapshots {kept}in {directory.path} are kept "
+        also = "and the last checkpoint " if (directory.path / "checkpoint.nc").is_file() else ""
+        raise SimulationError(f"{error}. The snapshots {also}in {directory.path} are kept "
                               "(diagnostics.nc holds every step)") from error
     finally:
         bar.close()
@@ -170,6 +258,14 @@ def _advance(simulation: Simulation, directory: RunDirectory, first_snapshot: in
         timing["renders"] = time.perf_counter() - clock
         _record(directory, timing={**timing, "finished": time.time()})
     return simulation
+
+
+def _due_times(times: list[float], kept: list, now: float) -> list[float]:
+    """The snapshot times still to write: after the last kept snapshot and not before ``now``
+    (a snapshot at exactly the checkpoint's time may be due: a kill between the two writes)."""
+    last = float(kept[-1]["time"]) if kept else -np.inf
+    tolerance = 1e-9 * max(1.0, times[-1])
+    return [t for t in times if t > last + tolerance and t >= now - tolerance]
 
 
 def _record(directory: RunDirectory, **entries) -> None:

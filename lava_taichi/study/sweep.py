@@ -30,6 +30,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..errors import RunDirectoryError, UsageError
+from ..runs.folder_lock import FolderLock
 from ..runs.run_directory import RunDirectory, snapshot_times, write_text
 from .spec import SweepSpec, run_name, same_study
 
@@ -132,9 +133,8 @@ def execute(arguments: list[str], log: str) -> dict:
 def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
           cores_per_run: int | None = None, retry_failed: bool = False,
           progress: bool = True) -> Study:
-    """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study."""
-    from .summary import write_summary
-
+    """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study.
+    The sweep holds its folder's lock throughout: a second sweep on it is refused."""
     cores = os.cpu_count() or 1
     if cores_per_run is not None and scheduler is not None:
         raise UsageError("--cores-per-run sizes the LocalCluster; with --scheduler the cluster's "
@@ -143,7 +143,16 @@ def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
         raise UsageError(f"--cores-per-run must be between 1 and {cores} (this machine's cores), "
                          f"got {cores_per_run}")
     study = Study(out, spec.typed())
-    study.path.mkdir(parents=True, exist_ok=True)
+    with FolderLock(study.path, "sweep"):
+        _sweep_locked(study, scheduler, cores_per_run, retry_failed, progress)
+    return study
+
+
+def _sweep_locked(study: Study, scheduler: str | None, cores_per_run: int | None,
+                  retry_failed: bool, progress: bool) -> None:
+    """The sweep, once this process holds its folder."""
+    from .summary import write_summary
+
     write_text(study.path / "sweep.json", json.dumps(study.spec.as_json(), indent=2))
     states = {run.name: study.state(run) for run in study.runs}
     todo = [run for run in study.runs
@@ -158,7 +167,6 @@ def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
     if todo:
         _run_on_dask(study, todo, states, scheduler, cores_per_run, progress)
     write_summary(study)
-    return study
 
 
 def _set_aside(path: Path) -> None:
