@@ -15,6 +15,7 @@ from types import ModuleType
 import numpy as np
 
 from .. import capacity
+from ..discretization import support_radius
 from ..errors import SceneError, TerrainError
 from ..parameters import Params
 from .solids import Plane
@@ -27,7 +28,12 @@ class Scene:
     """Parameters, initial fluid, solids (planes, a terrain), vents and the domain.
 
     ``domain = (x_min, x_max, y_min, y_max, z_min)``: particles leaving it are removed and
-    counted (a terrain scene's domain is its map window).
+    counted (a terrain scene's domain is its map window). ``gravity_direction`` is the unit
+    vector gravity acts along, (0, 0, -1) in every scene script (z up); a turned one lets a test
+    turn a whole scene, its gravity with it, and check that the answer turns too. ``period``
+    makes the x and/or y axis periodic with that length (m; 0: open): the lava lives in
+    [0, L) along it and what leaves one face enters the other (a film, a two-dimensional
+    current), so it needs at least three support radii and no solid or vent facing it.
     """
 
     name: str
@@ -39,8 +45,16 @@ class Scene:
     vents: list[Vent] = field(default_factory=list)
     domain: tuple[float, float, float, float, float] | None = None
     capacity: int | None = None
+    gravity_direction: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    period: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
+        direction = np.asarray(self.gravity_direction, dtype=float)
+        if direction.shape != (3,) or not np.linalg.norm(direction) > 0:
+            raise SceneError(f"gravity_direction = {self.gravity_direction} must be a non-zero "
+                             "3-vector")
+        self.gravity_direction = tuple(direction / np.linalg.norm(direction))
+        self._check_period()
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
         if self.velocities is None:
             self.velocities = np.zeros_like(self.positions)
@@ -69,27 +83,28 @@ class Scene:
                 raise SceneError(f"scene {self.name!r}: {int(inside.sum())} fluid particles "
                                  f"start inside the solid {plane}")
 
-
-    def ground_level(self) -> float:
-        """The lowest point of the solids within the lava's reach (m): the bottom of the
-        largest fall the scene allows (the map window's, or around the initial fluid)."""
-        levels = []
-        if self.terrain is not None:
-            levels.append(float(self.terrain.z.min()))
-        if self.domain is not None:
-            x_min, x_max, y_min, y_max, _ = self.domain
-        elif len(self.positions):
-            lower, upper = self.positions[:, :2].min(axis=0), self.positions[:, :2].max(axis=0)
-            margin = 2.0 * float((upper - lower).max())
-            (x_min, y_min), (x_max, y_max) = lower - margin, upper + margin
-        for plane in self.planes:
-            if abs(plane.normal[2]) > 1e-6 and (self.domain is not None or len(self.positions)):
-                corners = np.array([(x, y) for x in (x_min, x_max) for y in (y_min, y_max)])
-                levels.append(float(plane.height(corners[:, 0], corners[:, 1]).min()))
-        if len(self.positions):
-            levels.append(float(self.positions[:, 2].min()))
-        levels += [vent.z for vent in self.vents]
-        return min(levels)
+    def _check_period(self) -> None:
+        period = np.asarray(self.period, dtype=float)
+        if period.shape != (3,) or period[2] != 0 or (period < 0).any():
+            raise SceneError(f"period = {self.period}: give (L_x, L_y, 0) with L >= 0 m (0: an "
+                             "open axis; z cannot be periodic)")
+        smallest = 3.0 * support_radius(self.params.particle_diameter)
+        for axis, length in zip("xy", period[:2]):
+            if 0 < length < smallest:
+                raise SceneError(f"period along {axis} = {length:g} m is shorter than three "
+                                 f"support radii ({smallest:g} m at particle_diameter = "
+                                 f"{self.params.particle_diameter:g} m)")
+            if length > 0 and self.vents:
+                raise SceneError(f"scene {self.name!r} has a vent and a periodic {axis} axis: "
+                                 "a vent's conduit cannot wrap")
+            outside = (self.positions[:, "xy".index(axis)] < 0) | (
+                self.positions[:, "xy".index(axis)] >= length)
+            if length > 0 and outside.any():
+                raise SceneError(f"scene {self.name!r}: {int(outside.sum())} fluid particles lie "
+                                 f"outside [0, {length:g}) m along its periodic {axis} axis")
+        if period.any() and self.terrain is not None:
+            raise SceneError(f"scene {self.name!r}: a terrain cannot be periodic")
+        self.period = tuple(float(length) for length in period)
 
     def source_speed(self) -> float:
         """The fastest speed the scene gives its lava: vents and initial velocities (m/s)."""

@@ -145,7 +145,7 @@ class DFSPH:
         rate = self.rho0 * vi.dot(self.boundary.grad[i])
         for k in range(self.grid.count[i]):
             j = self.grid.neighbours[i, k]
-            rate += self.m * self.grid.slope[i, k] * (vi - v[j]).dot(xi - x[j])
+            rate += self.m * self.grid.slope[i, k] * (vi - v[j]).dot(self.grid.offset(xi, x[j]))
         return rate
 
     @ti.func
@@ -158,7 +158,7 @@ class DFSPH:
         change = (self.rho0 * Pi) * self.boundary.grad[i]
         for k in range(self.grid.count[i]):
             j = self.grid.neighbours[i, k]
-            change += (self.m * self.grid.slope[i, k] * (Pi + P[j])) * (xi - x[j])
+            change += (self.m * self.grid.slope[i, k] * (Pi + P[j])) * self.grid.offset(xi, x[j])
         if not self.state.is_held(i):
             self.state.v[i] -= scale * change
 
@@ -178,7 +178,7 @@ class DFSPH:
             square_sum = 0.0
             for k in range(self.grid.count[i]):
                 j = self.grid.neighbours[i, k]
-                xij = xi - x[j]
+                xij = self.grid.offset(xi, x[j])
                 rho += self.m * W(xij.norm(), self.r)
                 g = (self.m * self.grid.slope[i, k]) * xij
                 grad_sum += g

@@ -1,8 +1,8 @@
 """Explicit parts of the step: gravity, the inflow of vents, advection (eq. 9), keeping
 particles out of solids (boundary.py: the approach limit, then push-out), marking those that
 left the domain, and the per-step reductions (max speed, kinetic energy, the first non-finite
-particle, and before particles move the fastest one, for the blow-up guard); and the
-displacement that settles the initial state."""
+particle, and before particles move the fastest one and the lava's extent along the vertical,
+for the blow-up guard); and the displacement that settles the initial state."""
 
 import math
 
@@ -11,10 +11,16 @@ import taichi as ti
 
 @ti.data_oriented
 class Motion:
-    def __init__(self, state, boundary, gravity: float, mass: float, domain=None):
+    def __init__(self, state, boundary, gravity, mass: float, domain=None,
+                 period=(0.0, 0.0, 0.0)):
+        """``gravity``: the acceleration vector (m/s^2), -g z in every scene script;
+        ``period``: the length of each periodic axis (0: open), positions kept in [0, L)."""
         self.state = state
+        self.period = tuple(float(length) for length in period)
         self.boundary = boundary
-        self.gravity = gravity
+        self.gravity = tuple(float(g) for g in gravity)
+        norm = math.sqrt(sum(g * g for g in self.gravity))
+        self.up = tuple(-g / norm for g in self.gravity) if norm > 0 else (0.0, 0.0, 1.0)
         self.mass = mass
         # (x_min, x_max, y_min, y_max, z_min): particles outside are removed; None: no bounds
         self.domain = tuple(domain) if domain is not None else (-math.inf, math.inf, -math.inf,
@@ -27,6 +33,7 @@ class Motion:
         self.fastest_speed = ti.field(ti.f64, ())
         self.fastest_index = ti.field(ti.i32, ())
         self.top = ti.field(ti.f64, ())
+        self.bottom = ti.field(ti.f64, ())
 
     @ti.kernel
     def _advect_and_measure(self, n: ti.i32, dt: float, t: float):
@@ -40,6 +47,7 @@ class Motion:
                 if self.state.held[i]:
                     self.state.v[i] = self.state.hold_velocity[i]
             self.state.x[i] += dt * self.state.v[i]
+            self.wrap(i)
             if ti.static(self.state.inflow):
                 self.state.held[i] = 1 if t + dt < self.state.hold_until[i] else 0
             self.boundary.push_out(i)
@@ -65,6 +73,14 @@ class Motion:
                 ti.atomic_min(self.bad[None], i)
         self.max_speed[None] = ti.sqrt(self.max_speed[None])
 
+    @ti.func
+    def wrap(self, i):
+        """Bring a position back into [0, L) along each periodic axis."""
+        for a in ti.static(range(3)):
+            if ti.static(self.period[a] > 0):
+                length = self.period[a]
+                self.state.x[i][a] -= length * ti.floor(self.state.x[i][a] / length)
+
     def advect(self, n: int, dt: float, t: float) -> tuple[float, float, int, int, int]:
         """Move the particles from time t by dt; return (max speed, kinetic energy, index of the
         first particle with a non-finite position or velocity or -1, particles that left the
@@ -77,21 +93,27 @@ class Motion:
 
     @ti.kernel
     def _fastest(self, n: ti.i32):
+        up = ti.Vector(self.up)
         self.fastest_speed[None] = 0.0
         self.top[None] = -math.inf
+        self.bottom[None] = math.inf
         for i in range(n):
             ti.atomic_max(self.fastest_speed[None], ti.cast(self.state.v[i].norm(), ti.f64))
-            ti.atomic_max(self.top[None], ti.cast(self.state.x[i][2], ti.f64))
+            height = ti.cast(self.state.x[i].dot(up), ti.f64)
+            ti.atomic_max(self.top[None], height)
+            ti.atomic_min(self.bottom[None], height)
         self.fastest_index[None] = n
         for i in range(n):
             if ti.cast(self.state.v[i].norm(), ti.f64) >= self.fastest_speed[None]:
                 ti.atomic_min(self.fastest_index[None], i)
 
-    def fastest(self, n: int) -> tuple[float, int, float]:
-        """(largest speed, index of a particle that has it, highest particle z) before the
-        particles move: what a step is about to do."""
+    def fastest(self, n: int) -> tuple[float, int, float, float]:
+        """(largest speed, index of a particle that has it, height of the highest and of the
+        lowest particle along the vertical) before the particles move: what a step is about
+        to do."""
         self._fastest(n)
-        return float(self.fastest_speed[None]), int(self.fastest_index[None]), float(self.top[None])
+        return (float(self.fastest_speed[None]), int(self.fastest_index[None]),
+                float(self.top[None]), float(self.bottom[None]))
 
     @ti.kernel
     def displace(self, n: ti.i32, dt: float):
@@ -101,10 +123,12 @@ class Motion:
             if not self.state.is_held(i):
                 self.boundary.limit_approach(i, dt)
                 self.state.x[i] += dt * self.state.v[i]
+                self.wrap(i)
                 self.boundary.push_out(i)
 
     @ti.kernel
     def add_gravity(self, n: ti.i32, dt: float):
+        g = ti.Vector(self.gravity)
         for i in range(n):
             if not self.state.is_held(i):
-                self.state.v[i][2] -= dt * self.gravity
+                self.state.v[i] += dt * g

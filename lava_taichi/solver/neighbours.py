@@ -11,6 +11,11 @@ and costs memory in proportion to the particle count, not to the terrain's exten
 bucket the particles keep their previous relative order, so the sort, and with it every sum over
 neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
 returns the permutation to apply); in between, lists reach particles through ``order``.
+
+Periodic axes. Along an axis of period L (a scene's ``period``: a film or a two-dimensional
+current with no ends) the cells are L / floor(L / r) wide, at least r, and their index wraps, so
+a particle near one face finds those near the other; every pair's offset x_ij is then the
+nearest image (``offset``), and positions are kept in [0, L) (motion.py).
 """
 
 
@@ -24,10 +29,6 @@ _BLOCK = 1024  # block length of the two-level prefix sum
 def _next_power_of_two(n: int) -> int:
     return 1 << max(0, (int(n) - 1).bit_length())
 
-
-@ti.func
-def cell_of(x, inv_r):
-    return ti.floor(x * inv_r).cast(ti.i32)
 
 
 @ti.func
@@ -63,10 +64,18 @@ def bucket_of(h, mask):
 class NeighbourGrid:
     """Hashed grid and neighbour lists for up to ``capacity`` particles."""
 
-    def __init__(self, capacity: int, support_radius: float, max_neighbours: int):
+    def __init__(self, capacity: int, support_radius: float, max_neighbours: int,
+                 period=(0.0, 0.0, 0.0)):
+        """``period``: the length of each periodic axis (m), 0 for an open one."""
         self.capacity = capacity
         self.support_radius = support_radius
         self.max_neighbours = max_neighbours
+        self.period = tuple(float(length) for length in period)
+        # cells along a periodic axis: as many as fit at least r wide (3 or more, so that the
+        # 27 cells around a particle are distinct); 0 along an open axis
+        self.cells = tuple(int(length // support_radius) for length in self.period)
+        self.inverse_cell = tuple(cells / length if length > 0 else 1.0 / support_radius
+                                  for cells, length in zip(self.cells, self.period))
         self.table_capacity = _next_power_of_two(max(2 * capacity, _BLOCK))
         self.bucket_count = ti.field(ti.i32, self.table_capacity + 1)  # + one for removed
         self.bucket_start = ti.field(ti.i32, self.table_capacity + 2)
@@ -83,11 +92,32 @@ class NeighbourGrid:
     def table_size(self, n: int) -> int:
         return min(self.table_capacity, _next_power_of_two(max(2 * n, _BLOCK)))
 
+    @ti.func
+    def wrap_cell(self, cell):
+        """The cell index along periodic axes taken modulo their cell count."""
+        for a in ti.static(range(3)):
+            if ti.static(self.cells[a] > 0):
+                cell[a] = cell[a] % self.cells[a]
+        return cell
+
+    @ti.func
+    def cell_of(self, x):
+        return self.wrap_cell(ti.floor(x * ti.Vector(self.inverse_cell)).cast(ti.i32))
+
+    @ti.func
+    def offset(self, xi, xj):
+        """x_i - x_j, the nearest image along periodic axes."""
+        xij = xi - xj
+        for a in ti.static(range(3)):
+            if ti.static(self.period[a] > 0):
+                xij[a] -= self.period[a] * ti.round(xij[a] / self.period[a])
+        return xij
+
     def sort(self, x, alive, n: int) -> int:
         """Fill ``order`` (new index -> old index) so that particles are grouped by bucket, the
         particles with ``alive[i] == 0`` last; return how many are alive."""
         size = self.table_size(n)
-        self._count_and_sum(x, alive, n, size - 1, 1.0 / self.support_radius, size)
+        self._count_and_sum(x, alive, n, size - 1, size)
         self._scatter(n, size)
         return int(self.bucket_start[size])
 
@@ -103,13 +133,13 @@ class NeighbourGrid:
 
     @ti.kernel
     def _count_and_sum(self, x: ti.template(), alive: ti.template(), n: ti.i32, mask: ti.i32,
-                       inv_r: ti.f64, size: ti.i32):
+                       size: ti.i32):
         """Count particles per bucket (removed ones in an extra last bucket), then a two-level
         exclusive prefix sum of the counts."""
         for k in range(size + 1):
             self.bucket_count[k] = 0
         for i in range(n):
-            cell = cell_of(x[i], inv_r)
+            cell = self.cell_of(x[i])
             b = bucket_of(hash_of(cell), mask) if alive[i] else size
             self.bucket[i] = b
             self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
@@ -156,14 +186,14 @@ class NeighbourGrid:
         r2 = r * r
         for i in range(n):
             xi = x[i]
-            home = cell_of(xi, inv_r)
+            home = self.cell_of(xi)
             found = 0
             for c in range(27):  # a loop, not unrolled: 27 copies cost 0.1 s of compile a run
-                cell = home + ti.Vector([c % 3 - 1, c // 3 % 3 - 1, c // 9 - 1])
+                cell = self.wrap_cell(home + ti.Vector([c % 3 - 1, c // 3 % 3 - 1, c // 9 - 1]))
                 b = bucket_of(hash_of(cell), mask)
                 for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
                     j = self.order[k]
-                    d2 = (xi - x[j]).norm_sqr()
+                    d2 = self.offset(xi, x[j]).norm_sqr()
                     if d2 < r2 and j != i:
                         if found < self.max_neighbours:
                             self.neighbours[i, found] = j

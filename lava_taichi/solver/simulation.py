@@ -76,9 +76,10 @@ REORDER_INTERVAL = 16
 MAX_REJECTIONS = 3  # times a step is retried with half the dt (a solver at its cap, a blow-up)
 DT_GROWTH = 1.2  # the time step grows by at most this factor from one step to the next
 # A step is rejected when a particle would move farther than this many support radii (ten times
-# the CFL target), or faster than SPEED_BOUND_FACTOR times a free fall over the scene's height
-# plus the fastest speed its vents or initial state give the lava: no physics in the scene
-# allows that, so it is a blow-up, not a flow.
+# the CFL target), or faster than SPEED_BOUND_FACTOR times a free fall from the highest point the
+# lava has reached to its lowest particle now, plus the fastest speed its vents or initial state
+# give it: no physics in the scene allows that, so it is a blow-up, not a flow. The bound reads
+# only the lava's own heights (a terrain's pit or spike that no lava reaches cannot raise it).
 MAX_STEP_DISPLACEMENT = 1.0
 SPEED_BOUND_FACTOR = 2.0
 # No centre comes closer to a solid than this many lattice layers (boundary.py): a margin for
@@ -138,7 +139,7 @@ class Simulation:
         check_memory(capacity, p.particle_diameter, f"scene {scene.name!r} to t = "
                      f"{p.end_time:g} s", p.max_neighbours)
         self.state = ParticleState(capacity, inflow=bool(scene.vents))
-        self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours)
+        self.grid = NeighbourGrid(capacity, self.support_radius, p.max_neighbours, scene.period)
         contact = CONTACT_LAYERS * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
         self.boundary = Boundary(scene.planes, self.state, self.support_radius, contact,
                                  scene.terrain, scene.vents)
@@ -148,12 +149,14 @@ class Simulation:
         if p.viscosity > 0 or p.boundary_viscosity > 0:
             self.viscosity_solver = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                       ViscosityConfig.from_params(p))
-        self.motion = Motion(self.state, self.boundary, p.gravity, self.pressure_solver.m, scene.domain)
+        gravity = p.gravity * np.asarray(scene.gravity_direction)
+        self.motion = Motion(self.state, self.boundary, gravity, self.pressure_solver.m,
+                             scene.domain, scene.period)
         self.rheology = Rheology(self.state, p)
         self.backup = StepBackup(self.state)
         self._dt_cap = math.inf
-        self.ground_level = scene.ground_level()
         self.source_speed = scene.source_speed()
+        self._highest = -math.inf  # the highest the lava has been (along the vertical), m
         self.time = 0.0
         self.steps = 0
         self.removed = 0
@@ -180,7 +183,7 @@ class Simulation:
         ds.attrs.update(time=self.time, steps=self.steps, removed=self.removed,
                         removed_below=self.removed_below,
                         next_id=self.state.next_id, max_speed=self._max_speed,
-                        dt_cap=self._dt_cap,
+                        dt_cap=self._dt_cap, highest=self._highest,
                         pushed_out=int(self.boundary.pushed_out[None]),
                         entered_layers=[e.entered for e in self.emissions] or [0],
                         scene=self.scene.name)
@@ -195,6 +198,7 @@ class Simulation:
         self.removed_below = int(ds.attrs.get("removed_below", 0))
         self._max_speed = float(ds.attrs["max_speed"])
         self._dt_cap = float(ds.attrs["dt_cap"])
+        self._highest = float(ds.attrs.get("highest", -math.inf))
         self.boundary.pushed_out[None] = int(ds.attrs["pushed_out"])
         for emission, layers in zip(self.emissions, np.atleast_1d(ds.attrs["entered_layers"])):
             emission.entered = int(layers)
@@ -280,9 +284,11 @@ class Simulation:
             dt = 0.5 * limit  # two even steps instead of a full one and a sliver
         return dt, natural
 
-    def speed_bound(self, top: float) -> float:
-        """The largest speed the scene's physics allows with its highest particle at ``top``."""
-        height = max(top - self.ground_level, 0.0)
+    def speed_bound(self, top: float, bottom: float) -> float:
+        """The largest speed the scene's physics allows with its highest and lowest particles
+        at heights ``top`` and ``bottom`` now (SPEED_BOUND_FACTOR)."""
+        self._highest = max(self._highest, top)
+        height = max(self._highest - bottom, 0.0)
         return SPEED_BOUND_FACTOR * (math.sqrt(2.0 * self.params.gravity * height)
                                      + self.source_speed)
 
@@ -312,8 +318,8 @@ class Simulation:
         self.backup.save(n)
         while True:
             div_it, visc_it, dens_it, balance_it, converged = self._solve(n, dt)
-            speed, fastest, top = self.motion.fastest(n)
-            bound = self.speed_bound(top)
+            speed, fastest, top, bottom = self.motion.fastest(n)
+            bound = self.speed_bound(top, bottom)
             resolved = speed * dt <= MAX_STEP_DISPLACEMENT * self.support_radius
             cured = converged and resolved and speed <= bound
             if cured or not math.isfinite(speed):
@@ -364,7 +370,8 @@ class Simulation:
         return (f"step {self.steps + 1}, t = {self.time:.6g} s: particle id {particle} at "
                 f"({where[0]:.6g}, {where[1]:.6g}, {where[2]:.6g}) m would move at {speed:.3g} m/s, "
                 f"above the {bound:.3g} m/s this scene allows ({SPEED_BOUND_FACTOR:g} times a free "
-                f"fall over its height plus its fastest vent or initial speed), still at dt = "
+                f"fall from the highest point the lava has reached to its lowest particle, plus "
+                f"its fastest vent or initial speed), still at dt = "
                 f"{dt:.3g} s after "
                 f"{retries} retries with half the step: the run is unstable")
 

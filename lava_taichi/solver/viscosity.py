@@ -137,7 +137,7 @@ class ImplicitViscosity:
         acceleration = self.wall_tensor(i) @ ui
         for k in range(self.grid.count[i]):
             j = self.grid.neighbours[i, k]
-            xij = xi - x[j]
+            xij = self.grid.offset(xi, x[j])
             acceleration += (self.coupling[i, k] * (ui - u[j]).dot(xij)) * xij
         return ui - dt * acceleration
 
@@ -167,7 +167,7 @@ class ImplicitViscosity:
             viscous = wall @ ui
             for k in range(self.grid.count[i]):
                 j = self.grid.neighbours[i, k]
-                xij = xi - x[j]
+                xij = self.grid.offset(xi, x[j])
                 c = self.pair_tensor_scale(i, j, xij) * self.grid.slope[i, k]
                 self.coupling[i, k] = ti.cast(c, ti.f32)
                 diagonal += c * xij.outer_product(xij)
