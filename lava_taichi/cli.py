@@ -119,8 +119,17 @@ def _slice(args) -> int:
     paths = directory.snapshot_paths()
     if not paths:
         raise RunDirectoryError(f"{directory.path} holds no snapshots")
-    path = paths[-1] if args.snapshot is None else directory.snapshots / f"{args.snapshot:06d}.nc"
+    if args.snapshot is not None and not 0 <= args.snapshot < len(paths):
+        raise UsageError(f"{directory.path} has snapshots 0 to {len(paths) - 1}, not "
+                         f"{args.snapshot}")
+    path = paths[-1] if args.snapshot is None else paths[args.snapshot]
     ds = read_snapshot(path)
+    if not ds.sizes.get("particle"):
+        with_lava = [p.stem for p in paths if read_snapshot(p).sizes.get("particle")]
+        later = f"slice one that has, e.g. --snapshot {int(with_lava[-1])}" if with_lava else \
+            "none of its snapshots has any yet: run it longer"
+        raise UsageError(f"snapshot {path.stem} (t = {float(ds['time']):g} s) holds no lava yet "
+                         f"(a vent's first snapshots are empty); {later}")
     if args.min_contrast is not None and args.threshold is not None:
         raise UsageError("--min-contrast is the noise floor of the contrast rule; a fixed "
                          "--threshold has none")

@@ -64,7 +64,7 @@ class Parameter:
             else:
                 value = text
         except ValueError:
-            raise self._error(text) from None
+            raise self._not_read(text) from None
         return self.validate(value)
 
     def validate(self, value: Any) -> Any:
@@ -92,6 +92,12 @@ class Parameter:
         if self.high is not None and (value > self.high or (self.high_open and value == self.high)):
             raise self._error(value)
         return value
+
+    def _not_read(self, text: str) -> ParameterError:
+        """The error for text that is not a value of this kind at all (not out of range)."""
+        kind = {bool: "true or false", int: "a whole number"}.get(self.kind, "a number")
+        return ParameterError(f"{self.name} = {text!r} is not {kind}: {self.name} must be "
+                              f"{self.allowed()} ({self.doc})")
 
     def _error(self, value: Any) -> ParameterError:
         unit = f" {self.unit}" if self.unit and self.choices is None else ""

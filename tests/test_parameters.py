@@ -17,14 +17,23 @@ ROOT = Path(__file__).resolve().parents[1]
     ("viscosity", "-1", "viscosity must be [0, 1e+13] Pa s"),
     ("particle_diameter", "0", "particle_diameter must be (0, inf) m"),
     ("cfl_number", "2", "cfl_number must be (0, 1]"),
-    ("max_viscosity_iterations", "2.5", "max_viscosity_iterations"),
     ("precision", "f16", "one of f32, f64"),
-    ("density", "abc", "density"),
 ])
 def test_out_of_range_values_are_refused_with_a_clear_message(name, value, fragment):
     with pytest.raises(ParameterError, match="is not allowed") as info:
         resolve({}, {name: value})
     assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize("name, value, kind", [
+    ("density", "abc", "a number"), ("end_time", "1,5", "a number"),
+    ("max_viscosity_iterations", "2.5", "a whole number"), ("deterministic", "maybe", "true or false"),
+])
+def test_values_that_are_not_numbers_are_told_so_not_out_of_range(name, value, kind):
+    with pytest.raises(ParameterError) as info:
+        resolve({}, {name: value})
+    assert f"{name} = {value!r} is not {kind}: {name} must be" in str(info.value)
+    assert "not allowed" not in str(info.value)
 
 
 def test_unknown_parameter_lists_the_known_ones():

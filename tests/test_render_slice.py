@@ -98,7 +98,7 @@ def test_slab_keeps_exactly_the_particles_within_half_thickness(rng):
 
 def test_slice_missing_the_lava_is_an_error():
     x, phi = dome()
-    with pytest.raises(ValueError, match="misses the lava"):
+    with pytest.raises(ValueError, match="move the plane .* onto the lava"):
         analyse(snapshot(x, 1, crystal_fraction=phi), SlicePlane((5, 5, 0), (1, 0, 0), 0.1),
                 "crystal_fraction", 0.715, D)
 

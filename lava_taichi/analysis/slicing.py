@@ -164,7 +164,9 @@ def analyse(ds: xr.Dataset, plane: SlicePlane, field: str, threshold: float | No
     positions = ds["position"].values
     keep = slab_mask(positions, plane)
     if keep.sum() < 3:
-        raise UsageError(f"the slice {plane} holds {int(keep.sum())} particles: it misses the lava")
+        raise UsageError(f"the slice {plane} holds {int(keep.sum())} of the snapshot's "
+                         f"{len(positions)} lava particles: move the plane (--plane-point, "
+                         "--plane-normal) onto the lava or widen the slab (--slab)")
     values = field_values(ds, field)[keep]
     section = plane.coordinates(positions[keep])
     grid = section_grid(section[:, 0], section[:, 1], values, particle_diameter)

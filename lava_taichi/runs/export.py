@@ -3,7 +3,9 @@
 ``run.pvd`` holds the particles (a point set per snapshot, every particle field); with the
 surface, ``surface.pvd`` beside it holds the lava's reconstructed free surface (a closed triangle
 mesh per snapshot, ``viz.surface.lava_surface``, with crystal fraction, viscosity, age and speed at
-its vertices). Both list the terrain and the solids as a second part.
+its vertices). Both list the terrain and the solids as a second part. A snapshot without lava (a
+vent's first) is written as an empty time step holding the same arrays, so that every snapshot
+of a run has its file.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ def export_vtk(run: str | Path, out: str | Path | None = None) -> Path:
         cloud = pv.PolyData(ds["position"].values)
         for name, variable in ds.data_vars.items():
             if variable.dims and variable.dims[0] == "particle" and name != "position":
-                cloud.point_data[name] = np.asarray(variable.values)
+                _add_point_array(cloud, name, np.asarray(variable.values))
         target = out / f"{path.stem}.vtp"
         cloud.save(target)
         entries.append((float(ds["time"]), target.name))
@@ -56,6 +58,19 @@ def export_surface_vtk(run: str | Path, out: str | Path | None = None) -> Path:
         lava_surface(ds, ds.attrs.get("particle_diameter", diameter), lattice=lattice).save(target)
         entries.append((float(ds["time"]), target.name))
     return _write_collection(out / "surface.pvd", entries, _write_solids(pv, directory, out))
+
+
+def _add_point_array(cloud, name: str, values: np.ndarray) -> None:
+    """``cloud.point_data[name] = values``, also for no points: pyvista refuses an empty
+    array, VTK itself keeps one with its components (a vector field stays a vector field)."""
+    if len(values):
+        cloud.point_data[name] = values
+        return
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+
+    array = numpy_to_vtk(values, deep=True)
+    array.SetName(name)
+    cloud.GetPointData().AddArray(array)
 
 
 def _output_folder(directory: RunDirectory, out: str | Path | None) -> Path:

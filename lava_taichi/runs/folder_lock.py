@@ -35,8 +35,8 @@ def make_folder(path: Path, what: str = "run folder") -> None:
         raise RunDirectoryError(f"cannot create the {what} {path}: {blocker} is a file, not a "
                                 "folder; choose another --out") from None
     except OSError as error:
-        raise RunDirectoryError(f"cannot create the {what} {path}: {error.strerror}; choose "
-                                "another --out") from None
+        raise RunDirectoryError(f"cannot create the {what} {path} ({error.strerror}): choose "
+                                "another --out, in a place you can write to") from None
     if not os.access(path, os.W_OK | os.X_OK):
         raise RunDirectoryError(f"cannot write into the {what} {path} (permission denied); "
                                 "choose another --out")

@@ -1,8 +1,8 @@
 """Reading digital elevation models: ESRI ASCII grids, GeoTIFFs (through rioxarray), netCDF.
 
 A DEM becomes a ``Heightfield`` (terrain.py) with row 0 at the south edge; a window around a
-point is cropped before its holes are checked, so a DEM with NODATA corners can be used away
-from them.
+point is cropped before its holes and the plausibility of its cells (dem_plausibility.py) are
+checked, so a DEM with NODATA corners can be used away from them.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import TerrainError
+from .dem_plausibility import check_plausible
 from .terrain import Heightfield
 
 
@@ -32,12 +33,28 @@ def read_dem(path: str | Path, window: tuple[float, float, float] | None = None)
     except TerrainError:
         raise
     except Exception as error:  # any reader failure becomes one clear message
-        raise TerrainError(f"DEM file {path} cannot be read: {error}") from error
+        raise TerrainError(f"DEM file {path} cannot be read: {_reason(error)}") from error
     if window is None:
-        return Heightfield(x0, y0, dx, dy, z)
-    x, y, half = window
-    grid = _Unchecked(x0, y0, dx, dy, z)
-    return grid.crop(x, y, half)
+        terrain = Heightfield(x0, y0, dx, dy, z)
+    else:
+        x, y, half = window
+        terrain = _Unchecked(x0, y0, dx, dy, z).crop(x, y, half)
+    check_plausible(terrain, path)
+    return terrain
+
+
+def _reason(error: BaseException) -> str:
+    """What went wrong, from the whole chain of causes: GDAL's reader says only "Read failed.
+    See previous exception for details." and keeps the real reason (a file cut short) in its
+    cause."""
+    texts, kind = [], type(error).__name__
+    while error is not None:
+        text = str(error).strip().rstrip(".")
+        if text and "previous exception" not in text.lower() \
+                and not any(text in earlier for earlier in texts):
+            texts.append(text)
+        error = error.__cause__ or error.__context__
+    return "; ".join(texts) or kind
 
 
 class _Unchecked:

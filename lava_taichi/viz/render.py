@@ -143,12 +143,14 @@ POINT_STYLES = ("gaussian", "spheres")
 
 
 def lava_points(ds: xr.Dataset, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
-    """Positions and colouring values of the particles drawn: those in the slab when sliced."""
+    """Positions and colouring values of the particles drawn: those in the slab when sliced.
+    A snapshot without lava (a vent's first) draws none; a slab that misses the lava is an
+    error."""
     positions = ds["position"].values
     values = field_values(ds, frame.field)
     if frame.slice_plane is not None:
         keep = slab_mask(positions, frame.slice_plane)
-        if not keep.any():
+        if len(positions) and not keep.any():
             raise RenderError(f"the slice {frame.slice_plane} holds no particle at "
                               f"t = {float(ds['time']):g} s")
         positions, values = positions[keep], values[keep]
