@@ -9,7 +9,8 @@ package's params.json and run.json from a user's files of the same names.
 
 ``LAVA_TAICHI_KILL_WRITING=NAME[#K]`` (a fault-injection hook for the tests) SIGKILLs the
 process half way through its K-th write of the file NAME (default the first), e.g.
-``checkpoint.nc#2`` or ``000003.nc``: the temporary file is left cut in half.
+``checkpoint.nc#2`` or ``000003.nc``, or with ``#K`` alone through its K-th write of any file:
+the temporary file is left cut in half. The next run on the folder removes such leftovers.
 """
 
 from __future__ import annotations
@@ -49,9 +50,11 @@ DIAGNOSTIC_UNITS = {
 
 
 def snapshot_times(end_time: float, interval: float) -> list[float]:
-    """0, interval, 2 interval, ... and exactly end_time last."""
+    """0, interval, 2 interval, ... and exactly end_time last. Each time is rounded to 12
+    significant digits (3 x 0.05 is 0.15, not 0.15000000000000002), so that a run extended on
+    resume past an end_time on the schedule keeps the schedule of a run that went on."""
     count = int(math.floor(end_time / interval + 1e-9))
-    times = [k * interval for k in range(count + 1)]
+    times = [float(f"{k * interval:.12g}") for k in range(count + 1)]
     if end_time - times[-1] > 1e-9 * max(1.0, end_time):
         times.append(end_time)
     else:
@@ -72,7 +75,8 @@ def _replace_atomically(path: Path, write) -> None:
 def _kill_if_asked(name: str, temporary: Path) -> None:
     """The fault-injection hook (see the module): SIGKILL half way through this write."""
     target, _, count = os.environ.get(KILL_HOOK, "").partition("#")
-    if target == name and _writes[name] == int(count or 1):
+    writes = _writes[name] if target else sum(_writes.values())
+    if target in (name, "") and (target or count) and writes == int(count or 1):
         os.truncate(temporary, temporary.stat().st_size // 2)
         os.kill(os.getpid(), signal.SIGKILL)
 
@@ -110,6 +114,13 @@ class RunDirectory:
         write_text(path / "params.json", json.dumps(params.as_json(), indent=2, sort_keys=True))
         (path / "snapshots").mkdir(exist_ok=True)
         return cls(path)
+
+    def remove_temporaries(self) -> None:
+        """Delete the temporary files of writes a killed run left unfinished (its run's lock
+        held: no other process is writing them)."""
+        for folder in (self.path, self.snapshots):
+            for leftover in folder.glob(".*.tmp") if folder.is_dir() else ():
+                leftover.unlink()
 
     def snapshot_paths(self) -> list[Path]:
         return sorted(self.snapshots.glob("[0-9]" * SNAPSHOT_DIGITS + ".nc")) \

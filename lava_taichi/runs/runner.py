@@ -48,6 +48,7 @@ def run(scene: Scene, out: str | Path, progress: bool = True, script: str | Path
     with FolderLock(out, "run"):
         directory = RunDirectory.start(out, scene.params,
                                        fingerprint.start_record(script, overrides))
+        directory.remove_temporaries()
         return _start(scene, directory, progress, started)
 
 
@@ -81,6 +82,7 @@ def resume(out: str | Path, progress: bool = True, assignments: dict | None = No
     directory = RunDirectory(out)
     started = time.time()
     with FolderLock(directory.path, "run"):
+        directory.remove_temporaries()
         record = _resumable_record(directory)
         recorded_script = Path(record["scene"])
         if script is not None:
