@@ -132,3 +132,26 @@ def test_vtk_export_reads_back_with_the_same_particles_and_fields(tmp_path):
         assert lava.n_points == len(x)
         assert {"crystal_fraction", "viscosity", "velocity", "id"} <= set(lava.point_data.keys())
         np.testing.assert_allclose(lava.points[:, 2], x[:, 2] + 0.01 * k, atol=1e-6)
+
+
+def test_a_snapshot_before_any_lava_exports_slices_and_renders_sliced(tmp_path, capsys):
+    from lava_taichi import cli
+    from lava_taichi.runs.export import export_surface_vtk
+
+    x = sampling.box((-0.2, -0.2, 0), (0.2, 0.2, 0.2), D)
+    make_run(tmp_path, D, [snapshot(np.zeros((0, 3)), 0), snapshot(x, 1)])
+    export_vtk(tmp_path)
+    export_surface_vtk(tmp_path)
+    import pyvista as pv
+
+    empty, full = pv.read(tmp_path / "vtk" / "000000.vtp"), pv.read(tmp_path / "vtk" / "000001.vtp")
+    assert empty.n_points == 0 and empty["velocity"].shape == (0, 3)
+    assert full.n_points == len(x) and set(empty.point_data) == set(full.point_data)
+    assert pv.read(tmp_path / "vtk" / "surface_000000.vtp").n_points == 0
+    assert cli.main(["slice", str(tmp_path), "--snapshot", "0"]) == 2
+    assert "snapshot 000000 (t = 0 s) holds no lava yet (a vent's first snapshots are empty); " \
+           "slice one that has, e.g. --snapshot 1" in capsys.readouterr().err
+    plane = SlicePlane((0, 0, 0), (0, 1, 0), 2 * D)
+    result = render_run(tmp_path, window_size=(160, 120), workers=1, progress=False,
+                        movie=False, slice_plane=plane)
+    assert len(result["frames"]) == 2 and not result["failures"]

@@ -34,7 +34,8 @@ def start_record(script: str | Path | None, overrides: dict | None) -> dict:
 
 
 def check_resume_overrides(assignments: dict, params: dict) -> float | None:
-    """The new end_time among ``--set`` on a resume, or None; anything else is refused."""
+    """The later end_time among ``--set`` on a resume, or None; anything else (another
+    parameter, an earlier end_time) is refused."""
     others = sorted(set(assignments) - {EXTENDABLE})
     if others:
         fixed = ", ".join(f"{name} = {_value(params, name)}" for name in others)
@@ -44,7 +45,12 @@ def check_resume_overrides(assignments: dict, params: dict) -> float | None:
     if EXTENDABLE not in assignments:
         return None
     value, declared = assignments[EXTENDABLE], CATALOGUE[EXTENDABLE]
-    return declared.parse(value) if isinstance(value, str) else declared.validate(value)
+    end_time = declared.parse(value) if isinstance(value, str) else declared.validate(value)
+    current = params[EXTENDABLE]["value"]
+    if end_time < current:
+        raise UsageError(f"--resume can run longer, not shorter: end_time = {end_time:g} s is "
+                         f"before this run's {current:g} s")
+    return end_time
 
 
 def _value(params: dict, name: str) -> str:

@@ -154,9 +154,6 @@ def _check_same_script(directory: RunDirectory, record: dict, script: Path) -> N
 def _extend(directory: RunDirectory, scene_script, record: dict, params, end_time: float,
             at: float):
     """A later end_time: recorded in run.json (overrides and history) and params.json."""
-    if end_time < params.end_time:
-        raise UsageError(f"--resume can run longer, not shorter: end_time = {end_time:g} s is "
-                         f"before this run's {params.end_time:g} s")
     extended = fingerprint.record_extension(record, params.end_time, end_time, at)
     params = parameters.resolve(scene_script.PARAMETERS, extended["overrides"])
     write_text(directory.path / "run.json", json.dumps({**record, **extended}, indent=2))
