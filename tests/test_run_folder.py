@@ -149,3 +149,15 @@ def test_missing_folders_and_broken_scene_scripts_are_told_in_one_line(tmp_path,
     empty.write_text("PARAMETERS = {}\n\ndef build(params):\n    pass\n")
     line = error_line(capsys, ["run", str(empty), "--out", str(tmp_path / "out")])
     assert f"build(params) of the scene script {empty} returned NoneType, not a Scene" in line
+
+
+def test_an_extension_killed_between_its_two_writes_still_resumes(tmp_path):
+    # run.json (the overrides) is written first: its end_time decides, params.json catches up
+    run = started_run(tmp_path / "run")
+    record = fingerprint.record_extension(run.record(), 0.04, 0.2, at=0.04)
+    params = resolve(load_scene_script(POOL).PARAMETERS, record["overrides"])
+    fingerprint.check_same_run(run.path, record, POOL, params)
+    unrecorded = resolve(load_scene_script(POOL).PARAMETERS,
+                         {**run.record()["overrides"], "box_size": 0.3})
+    with pytest.raises(RunDirectoryError, match="box_size 0.5 -> 0.3"):
+        fingerprint.check_same_run(run.path, run.record(), POOL, unrecorded)

@@ -64,7 +64,10 @@ def _value(params: dict, name: str) -> str:
 def check_same_run(directory: Path, record: dict, script: Path, params: Params) -> None:
     """Refuse a resume whose script content or resolved parameters differ from the start."""
     recorded = json.loads((directory / "params.json").read_text())
-    changed = differences(recorded, params)
+    # an end_time among the overrides is run.json's to say: a kill between the two files'
+    # writes on an extension leaves params.json's behind, and the resume rewrites it
+    changed = [line for line in differences(recorded, params)
+               if not (line.startswith(f"{EXTENDABLE} ") and EXTENDABLE in record["overrides"])]
     edited = record.get("scene_sha256") not in (None, script_hash(script))
     if not changed and not edited:
         return
@@ -90,7 +93,8 @@ def differences(recorded: dict, params: Params) -> list[str]:
 
 
 def record_extension(record: dict, old: float, new: float, at: float) -> dict:
-    """run.json with a resume's later end_time: in its overrides, and in its history."""
+    """run.json with a resume's later end_time: in its overrides (which then decide the run's
+    end_time), and in its history."""
     extended = list(record.get("end_time_extended", []))
     extended.append({"from": old, "to": new, "at_simulated_time": at, "when": time.time()})
     return {**record, "overrides": {**record.get("overrides", {}), EXTENDABLE: new},

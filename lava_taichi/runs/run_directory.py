@@ -33,8 +33,8 @@ from .folder_lock import LOCK_NAME
 RUN_FORMAT = "lava-taichi run"
 # what a run writes before its first checkpoint (a sweep adds its log): a folder holding only
 # these holds no result, and a new run may start there
-STARTING_FILES = {"params.json", "run.json", "solids.json", "terrain.nc", "diagnostics.nc",
-                  "snapshots", "log.txt", LOCK_NAME}
+STARTING_FILES = {"params.json", "run.json", "solids.json", "terrain.nc", "snapshots",
+                  "log.txt", LOCK_NAME}
 KILL_HOOK = "LAVA_TAICHI_KILL_WRITING"
 _writes = Counter()  # writes of each file name by this process, for the kill hook
 

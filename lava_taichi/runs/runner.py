@@ -101,11 +101,15 @@ def resume(out: str | Path, progress: bool = True, assignments: dict | None = No
                 f"lava-taichi run {recorded_script} --out NEW_DIR" + "".join(
                     f" --set {k}={v}" for k, v in record["overrides"].items()))
         if end_time is not None and end_time != params.end_time:
-            before = params.end_time
-            params = _extend(directory, scene_script, record, params, end_time,
-                             float(checkpoint.attrs["time"]) if checkpoint is not None else 0.0)
-            say(f"end_time extended from {before:g} s to {params.end_time:g} s (recorded in "
+            record = fingerprint.record_extension(
+                record, params.end_time, end_time,
+                float(checkpoint.attrs["time"]) if checkpoint is not None else 0.0)
+            write_text(directory.path / "run.json", json.dumps(record, indent=2))
+            say(f"end_time extended from {params.end_time:g} s to {end_time:g} s (recorded in "
                 "run.json)")
+            params = parameters.resolve(scene_script.PARAMETERS, record["overrides"])
+        write_text(directory.path / "params.json",
+                   json.dumps(params.as_json(), indent=2, sort_keys=True))
         scene = build_scene(scene_script, params)
         if checkpoint is None:
             say(f"{directory.path} stopped before its first checkpoint: nothing to resume "
@@ -149,18 +153,6 @@ def _check_same_script(directory: RunDirectory, record: dict, script: Path) -> N
         raise UsageError(f"{directory.path} is a run of {record['scene']}, not of {script}: "
                          f"--resume continues the run's own scene; drop {script} from the "
                          "command, or start a new run with another --out")
-
-
-def _extend(directory: RunDirectory, scene_script, record: dict, params, end_time: float,
-            at: float):
-    """A later end_time: recorded in run.json (overrides and history) and params.json."""
-    extended = fingerprint.record_extension(record, params.end_time, end_time, at)
-    params = parameters.resolve(scene_script.PARAMETERS, extended["overrides"])
-    write_text(directory.path / "run.json", json.dumps({**record, **extended}, indent=2))
-    write_text(directory.path / "params.json",
-               json.dumps(params.as_json(), indent=2, sort_keys=True))
-    record.update(extended)
-    return params
 
 
 def _records(directory: RunDirectory) -> list:
