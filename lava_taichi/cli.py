@@ -368,6 +368,11 @@ def main(argv: list[str] | None = None) -> int:
     except RunInterrupted as error:
         print(f"lava-taichi: {error}", file=sys.stderr)
         return 130
+    except KeyboardInterrupt:  # before a run's own handler was set (Taichi's start, settling)
+        again = "; a run stopped before its first checkpoint starts again with lava-taichi " \
+            "run --resume DIR" if args.command == "run" else ""
+        print(f"lava-taichi: interrupted{again}", file=sys.stderr)
+        return 130
     except LavaTaichiError as error:  # a user's mistake or an unstable run: one line
         print(f"lava-taichi: error: {error}", file=sys.stderr)
         return 2

@@ -161,3 +161,10 @@ def test_an_extension_killed_between_its_two_writes_still_resumes(tmp_path):
                          {**run.record()["overrides"], "box_size": 0.3})
     with pytest.raises(RunDirectoryError, match="box_size 0.5 -> 0.3"):
         fingerprint.check_same_run(run.path, run.record(), POOL, unrecorded)
+
+
+def test_an_export_of_a_run_without_snapshots_says_so(tmp_path, capsys):
+    run = started_run(tmp_path / "run")
+    assert "holds no snapshots yet: nothing to export" in error_line(capsys, ["export",
+                                                                             str(run.path)])
+    assert not (run.path / "vtk").exists()

@@ -16,6 +16,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from ..errors import RunDirectoryError
 from .run_directory import RunDirectory, read_snapshot
 
 
@@ -74,6 +75,9 @@ def _add_point_array(cloud, name: str, values: np.ndarray) -> None:
 
 
 def _output_folder(directory: RunDirectory, out: str | Path | None) -> Path:
+    """The export's folder (created), once the run is known to hold snapshots."""
+    if not directory.snapshot_paths():
+        raise RunDirectoryError(f"{directory.path} holds no snapshots yet: nothing to export")
     out = Path(out) if out else directory.path / "vtk"
     out.mkdir(parents=True, exist_ok=True)
     return out
