@@ -6,8 +6,10 @@ values) with its console output in ``log.txt``, ``DIR/status.json`` each run's s
 subprocess started by a Dask task: Taichi keeps one runtime per process, and ``ti.init`` in a
 forked worker hangs (taichi-dev/taichi#6725). Running the same study again skips finished runs
 (and failed ones, unless asked to retry), resumes interrupted ones from their checkpoints, and
-starts again a run that was killed before its first checkpoint (its partial folder is kept
-aside as ``NAME.incomplete-K``).
+starts again a run that was killed before its first checkpoint (written before its first
+snapshot, so such a folder holds no result). A folder with snapshots but no checkpoint (an
+older version's) is kept aside as ``NAME.incomplete-K``. The sweep holds its folder's lock
+while it runs, so a second sweep on the same folder is refused.
 
 Without a scheduler address a ``LocalCluster`` is started with one single-threaded worker
 process per ``cores_per_run`` cores, and each run's Taichi gets that many threads, so runs do
@@ -133,8 +135,7 @@ def execute(arguments: list[str], log: str) -> dict:
 def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
           cores_per_run: int | None = None, retry_failed: bool = False,
           progress: bool = True) -> Study:
-    """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study.
-    The sweep holds its folder's lock throughout: a second sweep on it is refused."""
+    """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study."""
     cores = os.cpu_count() or 1
     if cores_per_run is not None and scheduler is not None:
         raise UsageError("--cores-per-run sizes the LocalCluster; with --scheduler the cluster's "
