@@ -4,7 +4,6 @@ reader's failure shows its real cause."""
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from lava_taichi.errors import TerrainError
