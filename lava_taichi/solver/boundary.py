@@ -8,8 +8,9 @@ the wedge and octant tables makes the sum the integral over the union. For parti
 
 * ``psi[i]``    the kernel volume inside solids (density gets rho0 psi),
 * ``grad[i]``   its gradient (the boundary term of every DFSPH sum over rho0 V_b grad W),
-* ``friction[i]`` the tensor sum_solids G_t (I - n n^T) + G_n n n^T (dimensionless, <= 0),
-  which the implicit viscosity turns into no-slip friction.
+* ``friction[i]`` the trace of the friction tensor sum_solids G_t (I - n n^T) + G_n n n^T
+  (dimensionless, <= 0): the viscosity pair term's integral over the solids at rest, which the
+  implicit viscosity turns into no-slip friction (viscosity.py).
 
 Contact. The pressure solve keeps lava out of a solid only where the lava is compressed: a
 particle with few neighbours (the toe of a thin current, the rim of a vent) has too little
@@ -85,7 +86,7 @@ class Boundary:
             self.corner.from_numpy(np.ascontiguousarray(corner_tables()))
         self.psi = ti.field(float, capacity)
         self.grad = ti.Vector.field(3, float, capacity)
-        self.friction = ti.Matrix.field(3, 3, float, capacity)
+        self.friction = ti.field(float, capacity)
         self.pushed_out = ti.field(ti.i32, ())
 
     @ti.func
@@ -176,11 +177,10 @@ class Boundary:
 
     @ti.func
     def half_space(self, s, normal):
-        """Volume, its gradient and the friction tensor of a solid half-space at distance s
-        beyond the plane with the given unit normal."""
+        """Volume, its gradient and the friction (the trace 2 G_t + G_n of its tensor) of a
+        solid half-space at distance s beyond the plane with the given unit normal."""
         v, slope, g_t, g_n = self.lookup(s)
-        nn = normal.outer_product(normal)
-        return v, slope * normal, g_t * (ti.Matrix.identity(float, 3) - nn) + g_n * nn
+        return v, slope * normal, 2.0 * g_t + g_n
 
     @ti.kernel
     def compute(self, n: ti.i32):
@@ -189,7 +189,7 @@ class Boundary:
         for i in range(n):
             psi = 0.0
             grad = ti.Vector([0.0, 0.0, 0.0])
-            friction = ti.Matrix.zero(float, 3, 3)
+            friction = 0.0
             ground = self.ground_weight(x[i])
             for p in range(self.plane_count):
                 s = self.distance(x[i], p)
@@ -212,13 +212,10 @@ class Boundary:
                     s1, s2 = self.distance(x[i], a), self.distance(x[i], b)
                     if s1 < r and s2 < r:
                         n1, n2 = self.plane_normal[a], self.plane_normal[b]
-                        t = n1.cross(n2)
                         w = self.wedge_lookup(s1, s2)
                         psi -= w[0]
                         grad -= (w[1] * n1 + w[2] * n2) / r
-                        friction -= (w[3] * n1.outer_product(n1) + w[4] * n2.outer_product(n2)
-                                     + w[5] * (n1.outer_product(n2) + n2.outer_product(n1))
-                                     + w[6] * t.outer_product(t))
+                        friction -= w[3] + w[4] + w[6]  # the trace (n1 . n2 = 0 drops O12)
             if ti.static(self.triple_count):
                 for e in range(self.triple_count):
                     a, b, c = self.triples[e][0], self.triples[e][1], self.triples[e][2]

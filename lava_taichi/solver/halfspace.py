@@ -6,10 +6,11 @@ solid z < 0 as a continuum of rest density rho0 at rest, the analytic form of a 
 
 * volume fraction  psi(s) = integral over the solid of W            (density += rho0 psi)
 * its gradient     d psi/ds = -A(s/r)/r, A(t) = 2 pi int_|t|^1 w(q) q dq
-* friction integrals of the Weiler et al. (2018) viscosity term over the solid,
+* friction integrals of the viscosity term over the solid,
       G(s) = int_solid w'(q) / (q (q^2 + 0.01)) y y^T dV_y   (in units of r),
-  split into the tangential G_t and normal G_n parts of the tensor (both <= 0), so that the
-  boundary acceleration is  a_i = 10 mu_b / (rho_i r^2) [G_t (I - n n^T) + G_n n n^T] v_i.
+  split into the tangential G_t and normal G_n parts of the tensor (both <= 0). The viscosity
+  pair term (Brookshaw-Morris, viscosity.py) reads its trace: the boundary acceleration is
+  a_i = 2 mu_b / (rho_i r^2) (2 G_t + G_n) v_i.
 
 The tables are computed once with NumPy on a fine grid and sampled on ``TABLE_SIZE`` points
 over s/r in [-1, 1]; s < 0 (a particle centre inside the solid) stays defined, so a particle

@@ -1,21 +1,34 @@
-"""Implicit variable viscosity (Weiler et al. 2018; the paper's eq. 7-8), solved matrix-free.
+"""Implicit variable viscosity (the paper's eq. 7-8, Weiler et al. 2018's solver), matrix-free.
 
 Backward Euler for the viscous acceleration gives the linear system A v = b for the new
 velocities, b the velocities after gravity and the pressure warm start:
 
-    (A v)_i = v_i - dt [ sum_j M_ij (v_i - v_j) + B_i v_i ]
-    M_ij    = 10 m mu_ij / (rho_i rho_j) grad W_ij x_ij^T / (|x_ij|^2 + 0.01 r^2),
-              mu_ij = (mu_i + mu_j) / 2
-    B_i     = 10 mu_ib / (rho_i r^2) [G_t (I - n n^T) + G_n n n^T]          (solid friction)
+    (A v)_i = v_i - dt [ sum_j c_ij (v_i - v_j) + B_i v_i ]
+    c_ij    = 2 m mu_ij / (rho_i rho_j) (x_ij . grad W_ij) / (|x_ij|^2 + 0.01 r^2),
+              mu_ij = (mu_i + mu_j) / 2                                  (Morris et al. 1997)
+    B_i     = 2 mu_ib / (rho_i r^2) F_i                                   (solid friction)
 
-M_ij is symmetric (equal masses) and negative semi-definite, so A is symmetric positive definite
-and conjugate gradients apply, preconditioned by the inverse D^-1 of A's 3x3 diagonal blocks.
+c_ij is symmetric (equal masses) and negative, so A is symmetric positive definite and
+conjugate gradients apply, preconditioned by the inverse of A's diagonal (a scalar per
+particle: the three velocity components decouple).
+
+The pair term is the Laplacian of Brookshaw (1985) and Morris et al. (1997, J. Comput. Phys.
+136), applied to each velocity component, not Weiler et al.'s projected form
+10 (v_ij . x_ij) grad W_ij / |x_ij|^2: that form transmits shear between two particles in
+proportion to the square of their offset along the flow, so between layers of particles that
+slide over each other (what every flow on a no-slip solid forms) its shear coupling swings
+from 1 to 0.36 of the body-centred lattice's with the layers' registry (0.65 on average over a
+sliding cycle), and a sheared film of 16 layers ran 29 % faster than Nusselt's solution, a
+two-dimensional current down a 20 degree slope 9 % ahead of the lubrication solution, not
+converging with the particle size. The Brookshaw-Morris coupling changes by at most 4 % with
+the registry (README, "Flows on slopes"; benchmarks/thin_flows.py).
 
 The solid enters with viscosity ``boundary_viscosity`` mu_b. Across the fluid-solid interface
 the pair viscosity is the harmonic mean mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the interface
 coefficient that keeps shear stress continuous across a viscosity jump (Cleary & Monaghan 1999,
 J. Comput. Phys. 148). For mu_b >> mu_i it tends to 2 mu_i: the solid is a no-slip wall whose
 friction converges as mu_b grows instead of freezing every particle within r of the wall.
+F_i is the same integral as c_ij over the solid seen as a continuum at rest (boundary.py).
 
 Stiff lava. For a dome (mu dt / (rho d^2) up to 1e7) b holds g dt, ~500 m/s at dt = 50 s, while
 the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times smaller. So
@@ -98,8 +111,8 @@ class ImplicitViscosity:
         state.register("viscous_acceleration", self.acceleration, backup=True, optional=True)
         self.moved = vec()  # the solution's change since the last check
         self.d = particle_diameter
-        self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
-        self.coupling = ti.field(ti.f32)  # c_ij slope_ij of every listed pair, fixed during a solve
+        self.inverse_diagonal = ti.field(float, capacity)
+        self.coupling = ti.field(ti.f32)  # c_ij of every listed pair, fixed during a solve
         ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
         for name in SCALARS:
             setattr(self, name, ti.field(ti.f64, ()))
@@ -116,29 +129,27 @@ class ImplicitViscosity:
         return result
 
     @ti.func
-    def wall_tensor(self, i):
+    def wall_friction(self, i):
+        """B_i (1/s, <= 0)."""
         rho_i = self.state.rho[i]
-        coefficient = 10.0 * self.interface_viscosity(self.state.mu[i]) / (rho_i * self.r * self.r)
+        coefficient = 2.0 * self.interface_viscosity(self.state.mu[i]) / (rho_i * self.r * self.r)
         return coefficient * self.boundary.friction[i]
 
     @ti.func
-    def pair_tensor_scale(self, i, j, xij):
-        """Scalar c with M_ij = c grad W_ij x_ij^T (= c slope_ij x_ij x_ij^T)."""
+    def pair_coupling(self, i, j, xij, slope):
+        """c_ij (1/s, <= 0) of a pair at offset x_ij with kernel slope W'(|x_ij|)/|x_ij|."""
         mu_ij = 0.5 * (self.state.mu[i] + self.state.mu[j])
-        return 10.0 * self.m * mu_ij / (
-            self.state.rho[i] * self.state.rho[j] * (xij.norm_sqr() + REGULARIZATION * self.r**2))
+        r2 = xij.norm_sqr()
+        return 2.0 * self.m * mu_ij * slope * r2 / (
+            self.state.rho[i] * self.state.rho[j] * (r2 + REGULARIZATION * self.r**2))
 
     @ti.func
     def apply(self, i, u: ti.template(), dt):
         """(A u)_i."""
-        x = ti.static(self.state.x)
-        xi = x[i]
         ui = u[i]
-        acceleration = self.wall_tensor(i) @ ui
+        acceleration = self.wall_friction(i) * ui
         for k in range(self.grid.count[i]):
-            j = self.grid.neighbours[i, k]
-            xij = self.grid.offset(xi, x[j])
-            acceleration += (self.coupling[i, k] * (ui - u[j]).dot(xij)) * xij
+            acceleration += self.coupling[i, k] * (ui - u[self.grid.neighbours[i, k]])
         return ui - dt * acceleration
 
     @ti.kernel
@@ -162,23 +173,21 @@ class ImplicitViscosity:
         for i in range(n):
             xi = x[i]
             ui = self.solution[i]
-            wall = self.wall_tensor(i)
-            diagonal = wall
-            viscous = wall @ ui
+            diagonal = self.wall_friction(i)
+            viscous = diagonal * ui
             for k in range(self.grid.count[i]):
                 j = self.grid.neighbours[i, k]
-                xij = self.grid.offset(xi, x[j])
-                c = self.pair_tensor_scale(i, j, xij) * self.grid.slope[i, k]
+                c = self.pair_coupling(i, j, self.grid.offset(xi, x[j]), self.grid.slope[i, k])
                 self.coupling[i, k] = ti.cast(c, ti.f32)
-                diagonal += c * xij.outer_product(xij)
-                viscous += (c * (ui - self.solution[j]).dot(xij)) * xij
-            inverse = (ti.Matrix.identity(float, 3) - dt * diagonal).inverse()
+                diagonal += c
+                viscous += c * (ui - self.solution[j])
+            inverse = 1.0 / (1.0 - dt * diagonal)
             self.inverse_diagonal[i] = inverse
             r = b[i] - (ui - dt * viscous)
             if self.state.is_held(i):
                 r = ti.Vector.zero(float, 3)
             self.residual[i] = r
-            self.z[i] = inverse @ r
+            self.z[i] = inverse * r
             self.p[i] = ti.Vector.zero(float, 3)
             self.q[i] = ti.Vector.zero(float, 3)
         self._measure(n, dt, False)
@@ -241,7 +250,7 @@ class ImplicitViscosity:
                     self.moved[i] += alpha * p
                     r = self.residual[i] - alpha * q
                     self.residual[i] = r
-                    self.z[i] = self.inverse_diagonal[i] @ r
+                    self.z[i] = self.inverse_diagonal[i] * r
             self._measure(n, dt, self.iterations[None] % CHECK_EVERY == 0)
             if self.active[None]:
                 gamma, gamma_new = self.gamma[None], self.gamma_new[None]

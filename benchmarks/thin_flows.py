@@ -1,0 +1,298 @@
+"""Flows on inclines with a few particles through their depth: against exact and reference answers.
+
+    python benchmarks/thin_flows.py [--quick] [--skip-dam-break]
+
+1. The turned scene: a block of lava released on a plane tilted by theta (and on a terrain
+   heightfield of that plane) with gravity vertical, against the same block on a horizontal
+   floor with gravity turned by theta; the largest difference of a particle's position (in the
+   flat frame, in particle diameters) after 1 s.
+2. The steady film (Nusselt): a periodic layer of 3, 6 and 12 particle layers on a no-slip
+   floor, gravity turned by theta (2, 10, 30 degrees), nu from 1e-3 to 1 m^2/s; its mean speed
+   after three viscous times h^2 / nu against g sin(theta) h^2 / (3 nu).
+3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
+   released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
+   equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
+   Huppert's (1982) similarity solution x_N = (9 A^2 g sin(theta) t / (4 nu))^(1/3), which it
+   tends to once the current is long against h / tan(theta).
+4. The dam break (the paper's section 3) at mu = 1e2 and 1e3 Pa s, d = 0.1, 0.05, 0.025 m.
+
+Each run's wall time is recorded beside its error. Writes benchmarks/results/thin_flows.json
+and thin_flows.png (error against particles through the depth) and prints the README tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+G = 9.81
+RHO = 1000.0
+
+
+def turned(theta: float, surface: str) -> dict:
+    """Largest position difference (in d) between the flat and the tilted frame after 1 s."""
+    import lava_taichi as lt
+    from lava_taichi.setup import sampling
+    from lava_taichi.setup.scene import Scene
+    from lava_taichi.setup.solids import Plane
+    from lava_taichi.setup.terrain import Heightfield
+
+    d, end = 0.05, 1.0
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": end})
+    block = sampling.box((-0.3, -0.2, 0.0), (0.0, 0.2, 0.2), d)
+    angle = math.radians(theta)
+    c, s = math.cos(angle), math.sin(angle)
+    turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # flat frame -> tilted frame
+    flat = Scene("flat", params, block, planes=[Plane((0, 0, 0), (0, 0, 1))],
+                 gravity_direction=(s, 0.0, -c))
+    if surface == "plane":
+        tilted = Scene("tilted", params, block @ turn.T,
+                       planes=[Plane((0, 0, 0), tuple(turn @ [0.0, 0.0, 1.0]))])
+    else:
+        xs, ys = np.arange(-3.0, 3.01, 0.25), np.arange(-2.0, 2.01, 0.25)
+        heights = -math.tan(angle) * np.meshgrid(xs, ys)[0]
+        tilted = Scene("tilted", params, block @ turn.T,
+                       terrain=Heightfield(xs[0], ys[0], 0.25, 0.25, heights),
+                       domain=(-3.0, 3.0, -2.0, 2.0, -10.0))
+    started = time.perf_counter()
+    ends = []
+    for scene, back in ((flat, np.eye(3)), (tilted, turn)):
+        simulation = lt.Simulation(scene)
+        simulation.run(until=end)
+        ds = simulation.dataset()
+        ends.append((ds["position"].values @ back)[np.argsort(ds["id"].values)])
+    difference = float(np.abs(ends[0] - ends[1]).max() / d)
+    return {"slope": theta, "surface": surface, "difference_in_d": difference,
+            "front_flat": float(ends[0][:, 0].max()), "front_tilted": float(ends[1][:, 0].max()),
+            "wall_time": time.perf_counter() - started}
+
+
+def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0) -> dict:
+    """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's."""
+    import lava_taichi as lt
+    from lava_taichi.analysis import lubrication
+    from lava_taichi.discretization import bcc_cube_edge
+    from lava_taichi.setup import sampling
+    from lava_taichi.setup.scene import Scene
+    from lava_taichi.setup.solids import floor
+
+    edge = bcc_cube_edge(d)
+    length = 5 * edge  # the lattice's period, and at least three support radii
+    depth = layers * 0.5 * edge
+    end = viscous_times * depth**2 / nu
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
+                             "end_time": end, "max_time_step": end / 60})
+    angle = math.radians(theta)
+    scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
+                  planes=[floor(0.0)], gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
+                  period=(length, length, 0.0))
+    started = time.perf_counter()
+    simulation = lt.Simulation(scene)
+    simulation.run(until=end)
+    ds = simulation.dataset()
+    thickness = len(ds["position"]) * d**3 / length**2
+    exact = lubrication.nusselt_mean_speed(thickness, theta, nu)
+    records = simulation.records
+    return {"layers": layers, "slope": theta, "nu": nu, "particle_diameter": d,
+            "thickness_in_d": thickness / d, "mean_speed": float(ds["velocity"].values[:, 0].mean()),
+            "nusselt": exact, "error": float(ds["velocity"].values[:, 0].mean() / exact - 1),
+            "steps": simulation.steps, "max_speed": max(r.max_speed for r in records),
+            "unconverged": sum(r.unconverged for r in records),
+            "wall_time": time.perf_counter() - started}
+
+
+def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length: float = 0.25,
+            end: float = 40.0, samples: int = 5) -> dict:
+    """A two-dimensional current down a slope: fronts against the lubrication equation's."""
+    import lava_taichi as lt
+    from lava_taichi.analysis import lubrication
+    from lava_taichi.discretization import bcc_cube_edge
+    from lava_taichi.setup import sampling
+    from lava_taichi.setup.scene import Scene
+    from lava_taichi.setup.solids import floor
+
+    width = 5 * bcc_cube_edge(d)
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
+                             "end_time": end})
+    angle = math.radians(theta)
+    positions = sampling.box((0, 0, 0), (length, width, depth), d)
+    area = len(positions) * d**3 / width
+    scene = Scene("current", params, positions, planes=[floor(0.0)],
+                  gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
+                  period=(0.0, width, 0.0))
+    times = np.linspace(end / samples, end, samples)
+    cell = d / 5
+    x = np.arange(-0.5, 1.5, cell) + 0.5 * cell
+    start = np.where((x > 0) & (x < length), area / length, 0.0)[None, :]
+    films = lubrication.spread(start, x, np.array([0.0]), times, theta, nu)
+    started = time.perf_counter()
+    simulation = lt.Simulation(scene)
+    rows = []
+    for t, reference in zip(times, films):
+        simulation.run(until=float(t))
+        front = float(simulation.positions()[:, 0].max())
+        lubricated = reference.extent(1e-3 * d)[0]
+        similarity = lubrication.slope_current_front(float(t), area, theta, nu)
+        rows.append({"time": float(t), "front": front, "lubrication": lubricated,
+                     "similarity": similarity, "error": front / lubricated - 1,
+                     "similarity_error": front / similarity - 1,
+                     # the current's thickness at its front, h_N = 3 A / (2 x_N), in d
+                     "front_thickness_in_d": 1.5 * area / lubricated / d})
+    records = simulation.records
+    return {"slope": theta, "particle_diameter": d, "nu": nu, "area": area, "times": rows,
+            "steps": simulation.steps, "max_speed": max(r.max_speed for r in records),
+            "pushed_out": records[-1].pushed_out,
+            "unconverged": sum(r.unconverged for r in records),
+            "wall_time": time.perf_counter() - started}
+
+
+def in_own_process(function: str, **kwargs) -> dict:
+    """Each run in a fresh process: Taichi never frees a finished simulation's fields."""
+    command = [sys.executable, str(Path(__file__).resolve()), "--one",
+               json.dumps({"function": function, "kwargs": kwargs})]
+    out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def plot(results: dict, path: Path) -> None:
+    from lava_taichi.viz.figures import pyplot, save
+
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    for (theta, nu), marker in zip(sorted({(r["slope"], r["nu"]) for r in results["films"]}),
+                                   "os^vD<>p*hxX"):
+        rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)),
+                      key=lambda r: r["layers"])
+        axes[0].plot([r["thickness_in_d"] for r in rows], [100 * abs(r["error"]) for r in rows],
+                     marker=marker, label=f"{theta:g} deg, nu = {nu:g}")
+    axes[0].set_title("steady film: |mean speed / Nusselt - 1|")
+    for run in results["currents"]:
+        label = f"{run['slope']:g} deg, d = {run['particle_diameter']:g} m"
+        thick = [r["front_thickness_in_d"] for r in run["times"]]
+        axes[1].plot(thick, [100 * r["error"] for r in run["times"]], "o-", label=label)
+        axes[1].plot(thick, [100 * r["similarity_error"] for r in run["times"]], "x:",
+                     color=axes[1].lines[-1].get_color())
+    axes[1].axhline(0, color="k", lw=0.5)
+    axes[1].set_title("2-D current down a slope: front error\n(o lubrication, x similarity)")
+    for mu, marker in ((1e3, "o"), (1e2, "^")):
+        rows = sorted((r for r in results["dam_breaks"] if r["viscosity"] == mu),
+                      key=lambda r: r["particle_diameter"])
+        if rows:
+            axes[2].plot([1 / r["particle_diameter"] for r in rows],
+                         [100 * r["front_error"] for r in rows], marker=marker, ls="-",
+                         label=f"front, mu = {mu:g}")
+            axes[2].plot([1 / r["particle_diameter"] for r in rows],
+                         [100 * r["profile_error"] for r in rows], marker=marker, ls=":",
+                         label=f"profile, mu = {mu:g}")
+    axes[2].axhline(0, color="k", lw=0.5)
+    axes[2].set_xscale("log")
+    axes[2].set_title("dam break (Huppert 1982) at t = 2.915 s")
+    axes[2].set_xlabel("1 / particle diameter (1/m)")
+    for ax in axes[:2]:
+        ax.set_xlabel("particles through the depth (thickness / d)")
+    for ax in axes:
+        ax.set_ylabel("error (%)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=6)
+    axes[0].set_yscale("log")
+    save(fig, path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true",
+                        help="one slope and viscosity for the film, d = 0.01 m for the current")
+    parser.add_argument("--skip-dam-break", action="store_true")
+    parser.add_argument("--one", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.one:
+        job = json.loads(args.one)
+        print(json.dumps(globals()[job["function"]](**job["kwargs"])))
+        return
+    results = {"turned": [], "films": [], "currents": [], "dam_breaks": []}
+    for theta in (2.0, 10.0, 30.0):
+        for surface in ("plane", "terrain"):
+            row = in_own_process("turned", theta=theta, surface=surface)
+            results["turned"].append(row)
+            print(f"turned {surface} {theta:g} deg: {row['difference_in_d']:.2e} d", flush=True)
+    slopes, viscosities = ((10.0,), (0.1,)) if args.quick else ((2.0, 10.0, 30.0),
+                                                               (1e-3, 1e-2, 1e-1, 1.0))
+    for theta in slopes:
+        for nu in viscosities:
+            for layers in (3, 6, 12):
+                row = in_own_process("film", layers=layers, theta=theta, nu=nu)
+                results["films"].append(row)
+                print(f"film {layers} layers {theta:g} deg nu {nu:g}: {100 * row['error']:+.2f} % "
+                      f"({row['wall_time']:.1f} s)", flush=True)
+    for theta in (5.0, 20.0):
+        for d in ((0.01,) if args.quick else (0.01, 0.005)):
+            row = in_own_process("current", theta=theta, d=d)
+            results["currents"].append(row)
+            print(f"current {theta:g} deg d {d:g}: " + ", ".join(
+                f"{100 * r['error']:+.1f} % at {r['front_thickness_in_d']:.1f} d"
+                for r in row["times"]) + f" ({row['wall_time']:.0f} s)", flush=True)
+    if not args.skip_dam_break:
+        from dam_break import run_lava_taichi
+
+        for mu in (1e3, 1e2):
+            for d in (0.1, 0.05, 0.025):
+                row = {**run_lava_taichi(d, {"viscosity": mu}), "viscosity": mu}
+                results["dam_breaks"].append(row)
+                print(f"dam break mu {mu:g} d {d:g}: front {100 * row['front_error']:+.2f} % "
+                      f"profile {100 * row['profile_error']:.2f} % ({row['wall_time']:.1f} s)",
+                      flush=True)
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()
+    results["commit"] = commit
+    (out / "thin_flows.json").write_text(json.dumps(results, indent=2))
+    plot(results, out / "thin_flows.png")
+    print_tables(results)
+
+
+def print_tables(results: dict) -> None:
+    print("\n| slope | surface | largest position difference |")
+    print("|---|---|---|")
+    for r in results["turned"]:
+        print(f"| {r['slope']:g} deg | {r['surface']} | {r['difference_in_d']:.1e} d |")
+    print("\n| slope | nu (m^2/s) | 3 layers | 6 layers | 12 layers | wall (s) |")
+    print("|---|---|---|---|---|---|")
+    for theta in sorted({r["slope"] for r in results["films"]}):
+        for nu in sorted({r["nu"] for r in results["films"]}):
+            rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)),
+                          key=lambda r: r["layers"])
+            if rows:
+                print(f"| {theta:g} deg | {nu:g} | " + " | ".join(
+                    f"{100 * r['error']:+.2f} %" for r in rows)
+                    + f" | {sum(r['wall_time'] for r in rows):.0f} |")
+    print("\n| slope | d (m) | front against lubrication (similarity), thickness at the front "
+          "| wall (s) |")
+    print("|---|---|---|---|")
+    for run in results["currents"]:
+        print(f"| {run['slope']:g} deg | {run['particle_diameter']:g} | " + "; ".join(
+            f"{100 * r['error']:+.1f} % ({100 * r['similarity_error']:+.1f} %) at "
+            f"{r['front_thickness_in_d']:.1f} d" for r in run["times"])
+            + f" | {run['wall_time']:.0f} |")
+    if results["dam_breaks"]:
+        print("\n| mu (Pa s) | d (m) | front | profile | wall (s) |")
+        print("|---|---|---|---|---|")
+        for r in results["dam_breaks"]:
+            print(f"| {r['viscosity']:g} | {r['particle_diameter']:g} | "
+                  f"{100 * r['front_error']:+.2f} % | {100 * r['profile_error']:.2f} % | "
+                  f"{r['wall_time']:.1f} |")
+
+
+if __name__ == "__main__":
+    main()
