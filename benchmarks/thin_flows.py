@@ -157,11 +157,15 @@ def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length
 
 
 def in_own_process(function: str, **kwargs) -> dict:
-    """Each run in a fresh process: Taichi never frees a finished simulation's fields."""
+    """Each run in a fresh process (Taichi never frees a finished simulation's fields); a run
+    that stops (a blow-up the retries did not cure) is recorded with its message."""
     command = [sys.executable, str(Path(__file__).resolve()), "--one",
                json.dumps({"function": function, "kwargs": kwargs})]
-    out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        return {**kwargs, "failed": done.stderr.strip().splitlines()[-1], "error": math.nan,
+                "wall_time": math.nan}
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def plot(results: dict, path: Path) -> None:
@@ -171,8 +175,8 @@ def plot(results: dict, path: Path) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
     for (theta, nu), marker in zip(sorted({(r["slope"], r["nu"]) for r in results["films"]}),
                                    "os^vD<>p*hxX"):
-        rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)),
-                      key=lambda r: r["layers"])
+        rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)
+                       and "failed" not in r), key=lambda r: r["layers"])
         axes[0].plot([r["thickness_in_d"] for r in rows], [100 * abs(r["error"]) for r in rows],
                      marker=marker, label=f"{theta:g} deg, nu = {nu:g}")
     axes[0].set_title("steady film: |mean speed / Nusselt - 1|")
@@ -231,10 +235,10 @@ def main() -> None:
     for theta in slopes:
         for nu in viscosities:
             for layers in (3, 6, 12):
-                row = in_own_process("film", layers=layers, theta=theta, nu=nu)
+                row = {"slope": theta, **in_own_process("film", layers=layers, theta=theta, nu=nu)}
                 results["films"].append(row)
                 print(f"film {layers} layers {theta:g} deg nu {nu:g}: {100 * row['error']:+.2f} % "
-                      f"({row['wall_time']:.1f} s)", flush=True)
+                      f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
     for theta in (5.0, 20.0):
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -275,8 +279,8 @@ def print_tables(results: dict) -> None:
                           key=lambda r: r["layers"])
             if rows:
                 print(f"| {theta:g} deg | {nu:g} | " + " | ".join(
-                    f"{100 * r['error']:+.2f} %" for r in rows)
-                    + f" | {sum(r['wall_time'] for r in rows):.0f} |")
+                    "stopped" if "failed" in r else f"{100 * r['error']:+.2f} %" for r in rows)
+                    + f" | {np.nansum([r['wall_time'] for r in rows]):.0f} |")
     print("\n| slope | d (m) | front against lubrication (similarity), thickness at the front "
           "| wall (s) |")
     print("|---|---|---|---|")

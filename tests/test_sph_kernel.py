@@ -39,20 +39,47 @@ def test_gradient_is_antisymmetric_and_matches_finite_differences(rng):
     np.testing.assert_allclose(grad_W_np(x, r), numeric, rtol=1e-5, atol=1e-3)
 
 
-def shear_response(kind, d=0.05):
-    """Weiler operator (the paper's eq. 8) applied to u_x = z^2 on a lattice; the exact Laplacian
-    is 2."""
+def shear_response(offsets, d, form):
+    """A viscosity pair term applied to u_x = z^2 at the origin, its neighbours at ``offsets``
+    (the exact Laplacian is 2): "morris", the Brookshaw-Morris term the solver uses
+    (viscosity.py), or "projected", Weiler et al.'s 10 (v_ij . x_ij) grad W_ij / |x_ij|^2."""
     r = 2 * d
-    offsets = lattice_offsets(d, r, kind)
     q = np.linalg.norm(offsets, axis=1) / r
     near = (q > 0) & (q < 1)
     y = offsets[near]
     slope = dw_np(q[near]) / (q[near] * r) / r**4
     du = 0.0 - y[:, 2] ** 2  # u_i - u_j at the origin
-    return 10 * np.sum(d**3 * du * y[:, 0] * y[:, 0] * slope / (q[near] ** 2 * r**2 + 0.01 * r**2))
+    r2 = q[near] ** 2 * r**2
+    weight = 2 * r2 if form == "morris" else 10 * y[:, 0] * y[:, 0]
+    return np.sum(d**3 * du * weight * slope / (r2 + 0.01 * r**2))
 
 
-def test_bcc_lattice_resolves_shear_between_layers_cubic_does_not():
-    """Why fluids are sampled on bcc: the cubic lattice under-resolves layer shear by ~30 %."""
-    assert shear_response("bcc") == pytest.approx(2.0, rel=0.04)
-    assert shear_response("cubic") == pytest.approx(1.40, rel=0.02)
+def test_the_viscosity_resolves_shear_on_either_lattice():
+    d = 0.05
+    assert shear_response(lattice_offsets(d, 2 * d, "bcc"), d, "morris") == pytest.approx(
+        2.0, rel=0.05)
+    assert shear_response(lattice_offsets(d, 2 * d, "cubic"), d, "morris") == pytest.approx(
+        2.0, rel=0.02)
+    # the projected form needs the bcc lattice's diagonal neighbours: cubic layers get 70 %
+    assert shear_response(lattice_offsets(d, 2 * d, "cubic"), d, "projected") == pytest.approx(
+        1.40, rel=0.02)
+
+
+def test_the_viscosity_does_not_depend_on_how_sliding_layers_are_in_register():
+    """Layers of a bcc lattice slid over each other along x by a fraction of the lattice spacing
+    (what a sheared flow on a solid does): the shear the layers above and below transmit to a
+    particle."""
+    d = 0.05
+    r, spacing = 2 * d, (2 * d**3) ** (1 / 3)
+    x = sampling.lattice((-4 * r, -1.5 * r, -1.5 * r), (4 * r, 1.5 * r, 1.5 * r), d, "bcc")
+    offsets = x - x[np.argmin(np.linalg.norm(x, axis=1))]  # wide along x: layers slide in it
+    responses = {"morris": [], "projected": []}
+    for shift in np.linspace(0.0, 1.0, 9):
+        slid = offsets.copy()
+        layer = np.rint(slid[:, 2] / (0.5 * spacing))  # layer k slides by k times the shift
+        slid[:, 0] += layer * shift * spacing
+        for form, values in responses.items():
+            values.append(shear_response(slid, d, form))
+    morris, projected = (np.array(v) / 2.0 for v in responses.values())
+    assert np.all(np.abs(morris - 1) < 0.05)
+    assert projected.min() < 0.7  # the projected form loses a third of its shear in register

@@ -8,9 +8,11 @@ the wedge and octant tables makes the sum the integral over the union. For parti
 
 * ``psi[i]``    the kernel volume inside solids (density gets rho0 psi),
 * ``grad[i]``   its gradient (the boundary term of every DFSPH sum over rho0 V_b grad W),
-* ``friction[i]`` the trace of the friction tensor sum_solids G_t (I - n n^T) + G_n n n^T
-  (dimensionless, <= 0): the viscosity pair term's integral over the solids at rest, which the
-  implicit viscosity turns into no-slip friction (viscosity.py).
+* ``friction[i]`` the trace sum_solids (2 G_t + G_n) of the friction tensor
+  G_t (I - n n^T) + G_n n n^T (dimensionless, <= 0): the viscosity pair term's integral over the
+  solids at rest, which the implicit viscosity turns into no-slip friction, and
+  ``normal_friction[i]`` sum_solids (4 G_n - 2 G_t) n n^T, the friction normal to each solid
+  that the implicit viscosity adds to it (viscosity.py says why).
 
 Contact. The pressure solve keeps lava out of a solid only where the lava is compressed: a
 particle with few neighbours (the toe of a thin current, the rim of a vent) has too little
@@ -87,6 +89,7 @@ class Boundary:
         self.psi = ti.field(float, capacity)
         self.grad = ti.Vector.field(3, float, capacity)
         self.friction = ti.field(float, capacity)
+        self.normal_friction = ti.Matrix.field(3, 3, float, capacity)
         self.pushed_out = ti.field(ti.i32, ())
 
     @ti.func
@@ -177,10 +180,12 @@ class Boundary:
 
     @ti.func
     def half_space(self, s, normal):
-        """Volume, its gradient and the friction (the trace 2 G_t + G_n of its tensor) of a
-        solid half-space at distance s beyond the plane with the given unit normal."""
+        """Volume, its gradient, the friction (the trace 2 G_t + G_n of its tensor) and the
+        normal friction of a solid half-space at distance s beyond the plane with the given
+        unit normal."""
         v, slope, g_t, g_n = self.lookup(s)
-        return v, slope * normal, 2.0 * g_t + g_n
+        return (v, slope * normal, 2.0 * g_t + g_n,
+                (4.0 * g_n - 2.0 * g_t) * normal.outer_product(normal))
 
     @ti.kernel
     def compute(self, n: ti.i32):
@@ -190,22 +195,25 @@ class Boundary:
             psi = 0.0
             grad = ti.Vector([0.0, 0.0, 0.0])
             friction = 0.0
+            normal_friction = ti.Matrix.zero(float, 3, 3)
             ground = self.ground_weight(x[i])
             for p in range(self.plane_count):
                 s = self.distance(x[i], p)
                 if s < r:
-                    v, g, f = self.half_space(s, self.plane_normal[p])
+                    v, g, f, fn = self.half_space(s, self.plane_normal[p])
                     weight = ground if self.is_ground(p) else 1.0
                     psi += weight * v
                     grad += weight * g
                     friction += weight * f
+                    normal_friction += weight * fn
             if ti.static(self.has_terrain):
                 s, normal = self.terrain_plane(x[i])
                 if s < r:
-                    v, g, f = self.half_space(s, normal)
+                    v, g, f, fn = self.half_space(s, normal)
                     psi += ground * v
                     grad += ground * g
                     friction += ground * f
+                    normal_friction += ground * fn
             if ti.static(self.pair_count):  # box edges: compiled only for a scene that has them
                 for e in range(self.pair_count):
                     a, b = self.pairs[e][0], self.pairs[e][1]
@@ -228,6 +236,7 @@ class Boundary:
             self.psi[i] = psi
             self.grad[i] = grad
             self.friction[i] = friction
+            self.normal_friction[i] = normal_friction
 
     @ti.func
     def limit_approach(self, i, dt):

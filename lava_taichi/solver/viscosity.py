@@ -6,11 +6,11 @@ velocities, b the velocities after gravity and the pressure warm start:
     (A v)_i = v_i - dt [ sum_j c_ij (v_i - v_j) + B_i v_i ]
     c_ij    = 2 m mu_ij / (rho_i rho_j) (x_ij . grad W_ij) / (|x_ij|^2 + 0.01 r^2),
               mu_ij = (mu_i + mu_j) / 2                                  (Morris et al. 1997)
-    B_i     = 2 mu_ib / (rho_i r^2) F_i                                   (solid friction)
+    B_i     = 2 mu_ib / (rho_i r^2) [F_i I + N_i]                         (solid friction)
 
-c_ij is symmetric (equal masses) and negative, so A is symmetric positive definite and
-conjugate gradients apply, preconditioned by the inverse of A's diagonal (a scalar per
-particle: the three velocity components decouple).
+c_ij is symmetric (equal masses) and negative and B_i negative semi-definite, so A is symmetric
+positive definite and conjugate gradients apply, preconditioned by the inverse of A's 3x3
+diagonal blocks.
 
 The pair term is the Laplacian of Brookshaw (1985) and Morris et al. (1997, J. Comput. Phys.
 136), applied to each velocity component, not Weiler et al.'s projected form
@@ -28,7 +28,13 @@ the pair viscosity is the harmonic mean mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the
 coefficient that keeps shear stress continuous across a viscosity jump (Cleary & Monaghan 1999,
 J. Comput. Phys. 148). For mu_b >> mu_i it tends to 2 mu_i: the solid is a no-slip wall whose
 friction converges as mu_b grows instead of freezing every particle within r of the wall.
-F_i is the same integral as c_ij over the solid seen as a continuum at rest (boundary.py).
+F_i is the same integral as c_ij over the solid seen as a continuum at rest, (2 G_t + G_n) of
+boundary.py; N_i = (4 G_n - 2 G_t) n n^T brings the friction normal to a solid up to the 5 G_n
+of the projected form. The trace alone damps motion into and out of a wall 2.4 times less at a
+lattice's first layer, and a stiff pool at rest (1e6 Pa s) kicked by its density iterations
+moved at up to 1.2 mm/s RMS instead of 0.9 (tests/test_stress.py); tangential to the wall, the
+no-slip friction is the trace's, consistent with the pair term (a steady film within 0.4 % of
+Nusselt's speed at 3 and 6 layers).
 
 Stiff lava. For a dome (mu dt / (rho d^2) up to 1e7) b holds g dt, ~500 m/s at dt = 50 s, while
 the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times smaller. So
@@ -44,7 +50,10 @@ the answer is a creeping flow of mm/s: A^-1 maps b to a velocity 1e5-1e7 times s
   -1.4 / -0.5 %, profile 5.4 / 4.0 %) and those of the model 3, Colima and St Helens previews
   from 35.8 / 25.0 / 29.2 to 27.6 / 22.6 / 23.1, with the same health;
 * the solve stops on the velocity error, in m/s, below ``viscosity_tolerance`` times the RMS
-  speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step). The residual
+  speed of the solution (floor: 1e-4 d / dt, a displacement of 1e-4 d per step, or g dt, what
+  gravity adds in one step, where that is smaller: at a dt far below the viscous time of a
+  particle the d / dt floor swallowed gravity's whole increment every step, and a film at rest
+  never started to flow). The residual
   |r| says nothing there: A's diagonal is ~1e7, so |r| is ~1e7 |e| (measured on the Colima
   dome: |r| RMS 781 m/s for an error of 3e-5 m/s). Two measures of the error, and the solve
   stops on either:
@@ -71,7 +80,7 @@ from ..discretization import ITERATIONS_PER_LAUNCH, REGULARIZATION, particle_mas
 from ..parameters import FromParams
 
 CHUNK = ITERATIONS_PER_LAUNCH
-# the solution's speed below which velocities are not resolved: 1e-4 d per step
+# the solution's speed below which velocities are not resolved: 1e-4 d per step (or g dt)
 SPEED_FLOOR = 1e-4
 # the error estimate: the change of the solution over this many iterations
 CHECK_EVERY = 8
@@ -87,6 +96,7 @@ class ViscosityConfig(FromParams):
 
     particle_diameter: float
     density: float
+    gravity: float
     boundary_viscosity: float
     viscosity_tolerance: float
     max_viscosity_iterations: int
@@ -111,7 +121,7 @@ class ImplicitViscosity:
         state.register("viscous_acceleration", self.acceleration, backup=True, optional=True)
         self.moved = vec()  # the solution's change since the last check
         self.d = particle_diameter
-        self.inverse_diagonal = ti.field(float, capacity)
+        self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
         self.coupling = ti.field(ti.f32)  # c_ij of every listed pair, fixed during a solve
         ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
         for name in SCALARS:
@@ -133,7 +143,8 @@ class ImplicitViscosity:
         """B_i (1/s, <= 0)."""
         rho_i = self.state.rho[i]
         coefficient = 2.0 * self.interface_viscosity(self.state.mu[i]) / (rho_i * self.r * self.r)
-        return coefficient * self.boundary.friction[i]
+        return coefficient * (self.boundary.friction[i] * ti.Matrix.identity(float, 3)
+                              + self.boundary.normal_friction[i])
 
     @ti.func
     def pair_coupling(self, i, j, xij, slope):
@@ -147,7 +158,7 @@ class ImplicitViscosity:
     def apply(self, i, u: ti.template(), dt):
         """(A u)_i."""
         ui = u[i]
-        acceleration = self.wall_friction(i) * ui
+        acceleration = self.wall_friction(i) @ ui
         for k in range(self.grid.count[i]):
             acceleration += self.coupling[i, k] * (ui - u[self.grid.neighbours[i, k]])
         return ui - dt * acceleration
@@ -173,21 +184,22 @@ class ImplicitViscosity:
         for i in range(n):
             xi = x[i]
             ui = self.solution[i]
-            diagonal = self.wall_friction(i)
-            viscous = diagonal * ui
+            wall = self.wall_friction(i)
+            pairs = 0.0
+            viscous = wall @ ui
             for k in range(self.grid.count[i]):
                 j = self.grid.neighbours[i, k]
                 c = self.pair_coupling(i, j, self.grid.offset(xi, x[j]), self.grid.slope[i, k])
                 self.coupling[i, k] = ti.cast(c, ti.f32)
-                diagonal += c
+                pairs += c
                 viscous += c * (ui - self.solution[j])
-            inverse = 1.0 / (1.0 - dt * diagonal)
+            inverse = ((1.0 - dt * pairs) * ti.Matrix.identity(float, 3) - dt * wall).inverse()
             self.inverse_diagonal[i] = inverse
             r = b[i] - (ui - dt * viscous)
             if self.state.is_held(i):
                 r = ti.Vector.zero(float, 3)
             self.residual[i] = r
-            self.z[i] = inverse * r
+            self.z[i] = inverse @ r
             self.p[i] = ti.Vector.zero(float, 3)
             self.q[i] = ti.Vector.zero(float, 3)
         self._measure(n, dt, False)
@@ -219,7 +231,7 @@ class ImplicitViscosity:
                         self.moved[i] = ti.Vector.zero(float, 3)
                 self.w[i] = w
         if self.active[None]:
-            floor = SPEED_FLOOR * self.d / dt
+            floor = ti.min(SPEED_FLOOR * self.d / dt, self.config.gravity * dt)
             self.xx[None] = ti.max(self.xx[None], floor * floor * self.count[None])
 
     @ti.kernel
@@ -250,7 +262,7 @@ class ImplicitViscosity:
                     self.moved[i] += alpha * p
                     r = self.residual[i] - alpha * q
                     self.residual[i] = r
-                    self.z[i] = self.inverse_diagonal[i] * r
+                    self.z[i] = self.inverse_diagonal[i] @ r
             self._measure(n, dt, self.iterations[None] % CHECK_EVERY == 0)
             if self.active[None]:
                 gamma, gamma_new = self.gamma[None], self.gamma_new[None]

@@ -1,0 +1,120 @@
+"""Flows on inclines: a scene turned with its gravity, a steady film against Nusselt's profile, a
+current down a slope against the lubrication equation (benchmarks/thin_flows.py runs them all)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import lava_taichi as lt
+from lava_taichi.analysis import lubrication
+from lava_taichi.discretization import bcc_cube_edge
+from lava_taichi.setup import sampling
+from lava_taichi.setup.scene import Scene
+from lava_taichi.setup.solids import Plane, floor
+from lava_taichi.setup.terrain import Heightfield
+
+RHO = 1000.0
+
+
+def turn(theta):
+    """The rotation about y that takes the flat frame to a plane falling along +x by theta."""
+    c, s = math.cos(math.radians(theta)), math.sin(math.radians(theta))
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def final_positions(scene, until, back=np.eye(3)):
+    simulation = lt.Simulation(scene)
+    simulation.run(until=until)
+    ds = simulation.dataset()
+    return (ds["position"].values @ back)[np.argsort(ds["id"].values)], simulation.records
+
+
+@pytest.mark.parametrize("theta", [2.0, 30.0])
+@pytest.mark.parametrize("surface", ["plane", "terrain"])
+def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
+    d = 0.1
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": 0.6})
+    block = sampling.box((-0.4, -0.3, 0.0), (0.0, 0.3, 0.3), d)
+    rotation = turn(theta)
+    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+    flat = Scene("flat", params, block, planes=[floor(0.0)], gravity_direction=(s, 0.0, -c))
+    if surface == "plane":
+        tilted = Scene("tilted", params, block @ rotation.T,
+                       planes=[Plane((0.0, 0.0, 0.0), tuple(rotation @ [0.0, 0.0, 1.0]))])
+    else:
+        xs, ys = np.arange(-4.0, 4.01, 0.5), np.arange(-2.0, 2.01, 0.5)
+        heights = -math.tan(math.radians(theta)) * np.meshgrid(xs, ys)[0]
+        tilted = Scene("tilted", params, block @ rotation.T,
+                       terrain=Heightfield(xs[0], ys[0], 0.5, 0.5, heights),
+                       domain=(-4.0, 4.0, -2.0, 2.0, -20.0))
+    expected, _ = final_positions(flat, 0.6)
+    found, records = final_positions(tilted, 0.6, back=rotation)
+    assert np.linalg.norm(expected - block, axis=1).max() > 0.2 * d  # it flowed (ids in order)
+    assert records[-1].pushed_out == 0
+    # the same flow to round-off: nothing in the solver reads z as up or x, y as the ground
+    assert np.abs(found - expected).max() < 1e-6 * d
+
+
+def film_speed(layers, theta, nu, viscous_times, samples, d=0.01):
+    """Mean speeds of a periodic film over time, and Nusselt's."""
+    edge = bcc_cube_edge(d)
+    length, depth = 5 * edge, layers * 0.5 * edge
+    end = viscous_times * depth**2 / nu
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
+                             "end_time": end, "max_time_step": end / (20 * viscous_times)})
+    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+    scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
+                  planes=[floor(0.0)], gravity_direction=(s, 0.0, -c), period=(length, length, 0))
+    simulation = lt.Simulation(scene)
+    speeds = []
+    for k in range(1, samples + 1):
+        simulation.run(until=end * k / samples)
+        speeds.append(float(simulation.dataset()["velocity"].values[:, 0].mean()))
+    thickness = simulation.particle_count * d**3 / length**2
+    return np.array(speeds), lubrication.nusselt_mean_speed(thickness, theta, nu)
+
+
+def test_a_steady_film_moves_at_nusselts_mean_speed():
+    # six particle layers through the depth, 10 degrees, after three viscous times h^2 / nu
+    speeds, exact = film_speed(layers=6, theta=10.0, nu=0.1, viscous_times=3.0, samples=1)
+    assert speeds[-1] == pytest.approx(exact, rel=0.03)
+
+
+def test_a_sheared_film_keeps_its_viscosity_as_its_layers_slide():
+    # the top layer slides five lattice spacings over the bottom one: the shear the viscosity
+    # transmits must not depend on how the layers are in register. Measured: 1.1-7.3 % fast
+    # over the last three samples; the projected (Weiler) form 15-33 % fast
+    speeds, exact = film_speed(layers=12, theta=30.0, nu=0.1, viscous_times=8.0, samples=4)
+    assert np.all(np.abs(speeds[1:] / exact - 1) < 0.10)
+
+
+def test_a_current_down_a_slope_follows_the_lubrication_equation():
+    d, nu, theta, end = 0.01, 0.1, 20.0, 20.0
+    width = 5 * bcc_cube_edge(d)
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
+                             "end_time": end})
+    positions = sampling.box((0, 0, 0), (0.25, width, 0.03), d)
+    area = len(positions) * d**3 / width
+    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+    scene = Scene("current", params, positions, planes=[floor(0.0)],
+                  gravity_direction=(s, 0.0, -c), period=(0.0, width, 0.0))
+    front, records = final_positions(scene, end)
+    cell = d / 5
+    x = np.arange(-0.5, 1.0, cell) + 0.5 * cell
+    start = np.where((x > 0) & (x < 0.25), area / 0.25, 0.0)[None, :]
+    reference = lubrication.spread(start, x, np.array([0.0]), [end], theta, nu)[0]
+    assert front[:, 0].max() == pytest.approx(reference.extent(1e-3 * d)[0], rel=0.03)
+    assert max(r.max_speed for r in records) < 0.1 and records[-1].pushed_out == 0
+
+
+def test_the_lubrication_equation_spreads_a_flat_current_as_huppert_and_keeps_its_volume():
+    # Huppert (1982, J. Fluid Mech. 121): against a wall, x_N = 1.411 (g A^3 t / (3 nu))^(1/5)
+    nu, area, t = 0.1, 0.005, 400.0
+    dx = 0.002
+    x = np.arange(0.0, 1.2, dx) + 0.5 * dx
+    start = np.where(x < 0.05, area / 0.05, 0.0)[None, :]
+    film = lubrication.spread(start, x, np.array([0.0]), [t], 0.0, nu)[0]
+    assert film.volume() == pytest.approx(area, rel=1e-3)
+    assert film.extent(1e-5)[0] == pytest.approx(1.411 * (9.81 * area**3 * t / (3 * nu)) ** 0.2,
+                                                 rel=0.02)
