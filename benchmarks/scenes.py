@@ -63,6 +63,9 @@ def run(label: str, work: Path) -> dict:
         with xr.open_dataset(path) as ds:
             speeds = np.linalg.norm(ds.velocity.values, axis=1)
             snapshot_speeds.append(float(speeds.max()) if len(speeds) else 0.0)
+            # the run-out: the lava's largest horizontal distance from the vent, at the end
+            run_out = float(np.hypot(ds.position.values[:, 0] - params["vent_x"],
+                                     ds.position.values[:, 1] - params["vent_y"]).max(initial=0.0))
     steps = d.sizes["step"]
     stepping = float(d.wall_time[1:].sum())
     particle_steps = float(d.particles.sum())
@@ -77,6 +80,7 @@ def run(label: str, work: Path) -> dict:
         "mean_dt": simulated / steps, "emitted_volume": float(d.emitted_volume[-1]),
         "core_us_per_particle_step": stepping * cores / max(particle_steps, 1) * 1e6,
         "max_speed": float(d.max_speed.max()), "max_snapshot_speed": max(snapshot_speeds),
+        "run_out": run_out,
         "free_fall_speed": None if relief is None else float(np.sqrt(2 * 9.81 * relief)),
         "removed": int(d.removed[-1]),
         "pushed_out_per_particle_step": float(d.pushed_out[-1]) / max(particle_steps, 1),
@@ -118,8 +122,8 @@ def table(rows: list[dict]) -> str:
     lines = ["| scene (preview) | particles at end | steps | simulated | wall time (s) | ms per step "
              "| mean dt (s) | core-µs per particle-step | viscosity iterations (at cap) | fastest "
              "speed, run / snapshots (m/s) | removed | pushed out per particle-step | retried "
-             "steps |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "steps | run-out (m) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
             f"| {r['scene']} | {r['particles']} | {r['steps']} | {r['simulated_time']:g} s | "
@@ -127,7 +131,8 @@ def table(rows: list[dict]) -> str:
             f"{r['mean_dt']:.3g} | {r['core_us_per_particle_step']:.1f} | "
             f"{r['viscosity_iterations']:.1f} ({100 * r['viscosity_at_cap']:.1f} %) | "
             f"{r['max_speed']:.2g} / {r['max_snapshot_speed']:.2g} | {r['removed']} | "
-            f"{r['pushed_out_per_particle_step']:.1e} | {r['retried_steps']} |")
+            f"{r['pushed_out_per_particle_step']:.1e} | {r['retried_steps']} | "
+            f"{r.get('run_out', float('nan')):.3g} |")
     return "\n".join(lines)
 
 

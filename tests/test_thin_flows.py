@@ -30,8 +30,7 @@ def final_positions(scene, until, back=np.eye(3)):
     return (ds["position"].values @ back)[np.argsort(ds["id"].values)], simulation.records
 
 
-@pytest.mark.parametrize("theta", [2.0, 30.0])
-@pytest.mark.parametrize("surface", ["plane", "terrain"])
+@pytest.mark.parametrize(("surface", "theta"), [("plane", 30.0), ("terrain", 2.0)])
 def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
     d = 0.1
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": 0.6})

@@ -157,6 +157,9 @@ class Simulation:
         self._dt_cap = math.inf
         self.source_speed = scene.source_speed()
         self._highest = -math.inf  # the highest the lava has been (along the vertical), m
+        # along a periodic axis with a share of gravity the lava can fall without end (a film)
+        self._endless_fall = any(length > 0 and abs(g) > 0 for length, g in
+                                 zip(scene.period, scene.gravity_direction))
         self.time = 0.0
         self.steps = 0
         self.removed = 0
@@ -286,7 +289,10 @@ class Simulation:
 
     def speed_bound(self, top: float, bottom: float) -> float:
         """The largest speed the scene's physics allows with its highest and lowest particles
-        at heights ``top`` and ``bottom`` now (SPEED_BOUND_FACTOR)."""
+        at heights ``top`` and ``bottom`` now (SPEED_BOUND_FACTOR); none where the lava can fall
+        without end along a periodic axis."""
+        if self._endless_fall:
+            return math.inf
         self._highest = max(self._highest, top)
         height = max(self._highest - bottom, 0.0)
         return SPEED_BOUND_FACTOR * (math.sqrt(2.0 * self.params.gravity * height)
