@@ -54,8 +54,8 @@ class Scene:
             raise SceneError(f"gravity_direction = {self.gravity_direction} must be a non-zero "
                              "3-vector")
         self.gravity_direction = tuple(direction / np.linalg.norm(direction))
-        self._check_period()
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
+        self._check_period()
         if self.velocities is None:
             self.velocities = np.zeros_like(self.positions)
         self.velocities = np.ascontiguousarray(self.velocities, dtype=np.float64).reshape(-1, 3)
@@ -89,17 +89,18 @@ class Scene:
             raise SceneError(f"period = {self.period}: give (L_x, L_y, 0) with L >= 0 m (0: an "
                              "open axis; z cannot be periodic)")
         smallest = 3.0 * support_radius(self.params.particle_diameter)
-        for axis, length in zip("xy", period[:2]):
-            if 0 < length < smallest:
+        for k, (axis, length) in enumerate(zip("xy", period[:2])):
+            if length == 0:
+                continue
+            if length < smallest:
                 raise SceneError(f"period along {axis} = {length:g} m is shorter than three "
                                  f"support radii ({smallest:g} m at particle_diameter = "
                                  f"{self.params.particle_diameter:g} m)")
-            if length > 0 and self.vents:
+            if self.vents:
                 raise SceneError(f"scene {self.name!r} has a vent and a periodic {axis} axis: "
                                  "a vent's conduit cannot wrap")
-            outside = (self.positions[:, "xy".index(axis)] < 0) | (
-                self.positions[:, "xy".index(axis)] >= length)
-            if length > 0 and outside.any():
+            outside = (self.positions[:, k] < 0) | (self.positions[:, k] >= length)
+            if outside.any():
                 raise SceneError(f"scene {self.name!r}: {int(outside.sum())} fluid particles lie "
                                  f"outside [0, {length:g}) m along its periodic {axis} axis")
         if period.any() and self.terrain is not None:

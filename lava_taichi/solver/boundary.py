@@ -8,11 +8,11 @@ the wedge and octant tables makes the sum the integral over the union. For parti
 
 * ``psi[i]``    the kernel volume inside solids (density gets rho0 psi),
 * ``grad[i]``   its gradient (the boundary term of every DFSPH sum over rho0 V_b grad W),
-* ``friction[i]`` the trace sum_solids (2 G_t + G_n) of the friction tensor
-  G_t (I - n n^T) + G_n n n^T (dimensionless, <= 0): the viscosity pair term's integral over the
-  solids at rest, which the implicit viscosity turns into no-slip friction, and
-  ``normal_friction[i]`` sum_solids (4 G_n - 2 G_t) n n^T, the friction normal to each solid
-  that the implicit viscosity adds to it (viscosity.py says why).
+* ``friction[i]`` the tensor sum_solids (2 G_t + G_n) I + (4 G_n - 2 G_t) n n^T
+  (dimensionless, <= 0): the trace of the half-space friction tensor G_t (I - n n^T) + G_n n n^T,
+  the viscosity pair term's integral over the solids at rest, with the friction normal to each
+  solid raised to 5 G_n, which the implicit viscosity turns into no-slip friction (viscosity.py
+  says why).
 
 Contact. The pressure solve keeps lava out of a solid only where the lava is compressed: a
 particle with few neighbours (the toe of a thin current, the rim of a vent) has too little
@@ -88,8 +88,7 @@ class Boundary:
             self.corner.from_numpy(np.ascontiguousarray(corner_tables()))
         self.psi = ti.field(float, capacity)
         self.grad = ti.Vector.field(3, float, capacity)
-        self.friction = ti.field(float, capacity)
-        self.normal_friction = ti.Matrix.field(3, 3, float, capacity)
+        self.friction = ti.Matrix.field(3, 3, float, capacity)
         self.pushed_out = ti.field(ti.i32, ())
 
     @ti.func
@@ -180,12 +179,12 @@ class Boundary:
 
     @ti.func
     def half_space(self, s, normal):
-        """Volume, its gradient, the friction (the trace 2 G_t + G_n of its tensor) and the
-        normal friction of a solid half-space at distance s beyond the plane with the given
-        unit normal."""
+        """Volume, its gradient and the friction tensor of a solid half-space at distance s
+        beyond the plane with the given unit normal."""
         v, slope, g_t, g_n = self.lookup(s)
-        return (v, slope * normal, 2.0 * g_t + g_n,
-                (4.0 * g_n - 2.0 * g_t) * normal.outer_product(normal))
+        friction = ((2.0 * g_t + g_n) * ti.Matrix.identity(float, 3)
+                    + (4.0 * g_n - 2.0 * g_t) * normal.outer_product(normal))
+        return v, slope * normal, friction
 
     @ti.kernel
     def compute(self, n: ti.i32):
@@ -194,26 +193,23 @@ class Boundary:
         for i in range(n):
             psi = 0.0
             grad = ti.Vector([0.0, 0.0, 0.0])
-            friction = 0.0
-            normal_friction = ti.Matrix.zero(float, 3, 3)
+            friction = ti.Matrix.zero(float, 3, 3)
             ground = self.ground_weight(x[i])
             for p in range(self.plane_count):
                 s = self.distance(x[i], p)
                 if s < r:
-                    v, g, f, fn = self.half_space(s, self.plane_normal[p])
+                    v, g, f = self.half_space(s, self.plane_normal[p])
                     weight = ground if self.is_ground(p) else 1.0
                     psi += weight * v
                     grad += weight * g
                     friction += weight * f
-                    normal_friction += weight * fn
             if ti.static(self.has_terrain):
                 s, normal = self.terrain_plane(x[i])
                 if s < r:
-                    v, g, f, fn = self.half_space(s, normal)
+                    v, g, f = self.half_space(s, normal)
                     psi += ground * v
                     grad += ground * g
                     friction += ground * f
-                    normal_friction += ground * fn
             if ti.static(self.pair_count):  # box edges: compiled only for a scene that has them
                 for e in range(self.pair_count):
                     a, b = self.pairs[e][0], self.pairs[e][1]
@@ -223,7 +219,8 @@ class Boundary:
                         w = self.wedge_lookup(s1, s2)
                         psi -= w[0]
                         grad -= (w[1] * n1 + w[2] * n2) / r
-                        friction -= w[3] + w[4] + w[6]  # the trace (n1 . n2 = 0 drops O12)
+                        # the overlap's trace (n1 . n2 = 0 drops O12)
+                        friction -= (w[3] + w[4] + w[6]) * ti.Matrix.identity(float, 3)
             if ti.static(self.triple_count):
                 for e in range(self.triple_count):
                     a, b, c = self.triples[e][0], self.triples[e][1], self.triples[e][2]
@@ -236,7 +233,6 @@ class Boundary:
             self.psi[i] = psi
             self.grad[i] = grad
             self.friction[i] = friction
-            self.normal_friction[i] = normal_friction
 
     @ti.func
     def limit_approach(self, i, dt):

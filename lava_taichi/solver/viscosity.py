@@ -6,7 +6,7 @@ velocities, b the velocities after gravity and the pressure warm start:
     (A v)_i = v_i - dt [ sum_j c_ij (v_i - v_j) + B_i v_i ]
     c_ij    = 2 m mu_ij / (rho_i rho_j) (x_ij . grad W_ij) / (|x_ij|^2 + 0.01 r^2),
               mu_ij = (mu_i + mu_j) / 2                                  (Morris et al. 1997)
-    B_i     = 2 mu_ib / (rho_i r^2) [F_i I + N_i]                         (solid friction)
+    B_i     = 2 mu_ib / (rho_i r^2) F_i                                   (solid friction)
 
 c_ij is symmetric (equal masses) and negative and B_i negative semi-definite, so A is symmetric
 positive definite and conjugate gradients apply, preconditioned by the inverse of A's 3x3
@@ -28,9 +28,9 @@ the pair viscosity is the harmonic mean mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the
 coefficient that keeps shear stress continuous across a viscosity jump (Cleary & Monaghan 1999,
 J. Comput. Phys. 148). For mu_b >> mu_i it tends to 2 mu_i: the solid is a no-slip wall whose
 friction converges as mu_b grows instead of freezing every particle within r of the wall.
-F_i is the same integral as c_ij over the solid seen as a continuum at rest, (2 G_t + G_n) of
-boundary.py; N_i = (4 G_n - 2 G_t) n n^T brings the friction normal to a solid up to the 5 G_n
-of the projected form. The trace alone damps motion into and out of a wall 2.4 times less at a
+F_i (boundary.py) is the same integral as c_ij over the solid seen as a continuum at rest,
+(2 G_t + G_n) I, plus (4 G_n - 2 G_t) n n^T, which brings the friction normal to a solid up to
+the 5 G_n of the projected form. The trace alone damps motion into and out of a wall 2.4 times less at a
 lattice's first layer, and a stiff pool at rest (1e6 Pa s) kicked by its density iterations
 moved at up to 1.2 mm/s RMS instead of 0.9 (tests/test_stress.py); tangential to the wall, the
 no-slip friction is the trace's, consistent with the pair term (a steady film within 0.4 % of
@@ -143,8 +143,7 @@ class ImplicitViscosity:
         """B_i (1/s, <= 0)."""
         rho_i = self.state.rho[i]
         coefficient = 2.0 * self.interface_viscosity(self.state.mu[i]) / (rho_i * self.r * self.r)
-        return coefficient * (self.boundary.friction[i] * ti.Matrix.identity(float, 3)
-                              + self.boundary.normal_friction[i])
+        return coefficient * self.boundary.friction[i]
 
     @ti.func
     def pair_coupling(self, i, j, xij, slope):
