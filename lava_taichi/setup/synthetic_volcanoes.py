@@ -73,3 +73,19 @@ def inclined_plane(size: float, cell: float, slope_degrees: float) -> Heightfiel
     x = np.linspace(-size / 2, size / 2, n)
     z = np.tile(-np.tan(np.radians(slope_degrees)) * x, (n, 1))
     return Heightfield(-size / 2, -size / 2, cell, cell, z)
+
+
+def slope_with_runout(length: float, width: float, cell: float, slope_degrees: float,
+                      runout_degrees: float, break_distance: float,
+                      break_width: float = 1.0) -> Heightfield:
+    """A flank falling along +x at ``slope_degrees`` that eases to ``runout_degrees`` around
+    x = ``break_distance`` (a tanh blend ``break_width`` wide), from x = -0.1 length to 0.9
+    length and y = -width/2 to width/2; z = 0 at x = 0."""
+    nx, ny = int(round(length / cell)) + 1, int(round(width / cell)) + 1
+    x = np.linspace(-0.1 * length, 0.9 * length, nx)
+    steep, gentle = np.tan(np.radians(slope_degrees)), np.tan(np.radians(runout_degrees))
+    blend = 0.5 * (1.0 + np.tanh((x - break_distance) / break_width))
+    gradient = steep + (gentle - steep) * blend
+    z = np.concatenate([[0.0], np.cumsum(0.5 * (gradient[1:] + gradient[:-1]) * np.diff(x))])
+    z = -(z - np.interp(0.0, x, z))
+    return Heightfield(float(x[0]), -width / 2, cell, cell, np.tile(z, (ny, 1)))

@@ -1,0 +1,51 @@
+"""Channels and tubes at a scale two cores resolve: model 2's flow made similar and smaller.
+
+Lava of the age law mu = mu* + alpha t wells up through a vent on a 20 degree flank that eases
+to 8 degrees 6 m downslope. The paper's model 2 (mu* = 1e4 Pa s, alpha = 100 Pa, 71 m^3/s on
+its flank's 4.4 degrees) and this scene share the groups of lava_taichi/setup/similarity.py:
+the stiffening time against the spreading time, tau/t0 = 1.52, and the vent's radius against
+the flow's length scale, r/l = 0.38; the Reynolds number is about 0.5 in both. The flow's depth
+scale h0 = (3 mu* Q / (rho g))^(1/4) = 0.40 m is 8 particles of 0.05 m, and the run lasts
+T = 20 t0 = 45 s (T/tau = 13; the paper's 8000 s are 122 t0). The steeper flank is what makes it
+affordable: the lava erupted by T/t0 is s^-2 (T/t0) h0^3 particles, 80 000 here. Read the
+channel and the tube with ``lava-taichi slice DIR --across N``.
+"""
+
+from lava_taichi.parameters import declare
+from lava_taichi.setup.scene import vent_scene
+from lava_taichi.setup.synthetic_volcanoes import slope_with_runout
+
+PARAMETERS = {
+    "particle_diameter": 0.05,
+    "rheology": "age",
+    "viscosity": 1e3,
+    "viscosity_rate": 300.0,
+    "vent_radius": 0.42,
+    "vent_velocity": 0.39,
+    "vent_x": 0.0,
+    "vent_y": 0.0,
+    "slope_angle": 20.0,
+    "runout_slope_angle": declare("runout_slope_angle", "degree", 8.0, "slope the flank eases "
+                                  "to downslope of break_distance", low=0.0, high=60.0),
+    "break_distance": declare("break_distance", "m", 6.0, "distance downslope of the vent at "
+                              "which the flank eases to runout_slope_angle", low=0.0),
+    "terrain_size": 20.0,
+    "terrain_cell": 0.1,
+    "domain_half_width": 16.0,
+    "end_time": 45.0,
+    "snapshot_interval": 3.0,
+}
+PRESETS = {"preview": {"particle_diameter": 0.1}}
+
+
+def build(params):
+    terrain = slope_with_runout(params.terrain_size, 0.75 * params.terrain_size,
+                                params.terrain_cell, params.slope_angle,
+                                params.runout_slope_angle, params.break_distance)
+    return vent_scene("channel_on_slope", params, terrain=terrain)
+
+
+if __name__ == "__main__":
+    from lava_taichi.cli import run_script
+
+    run_script(__file__)
