@@ -48,9 +48,10 @@ HOST_CORES = 2          # the machine performance.json was recorded on
 PAPER_CORES = 18        # the paper's section 4.1: 18 Xeon cores
 ROW_RANGE = (9e4, 1.1e6)  # the scaling rows used: 1e5 to 1e6 particles
 # One GPU, assumed (not measured): useful bytes a second that a neighbour pass reaches, low and
-# high (an H100's HBM peaks at 2.0 TB/s on PCIe, 3.35 TB/s on SXM; the lists are 64 slots per
-# particle, contiguous, laid out for the CPU's caches, so a warp's reads do not coalesce), and a
-# fixed cost per step (kernel launches, the solvers' convergence reads to the host, Python).
+# high (an H100's HBM peaks at 2.0 TB/s on PCIe, 3.35 TB/s on SXM; the lists keep each
+# particle's 64 slots together, so a warp of particles reads one slot 512 bytes apart, not
+# coalesced), and a fixed cost per step (kernel launches, the solvers' convergence reads to the
+# host, Python).
 GPU_BANDWIDTH = (0.2e12, 1.0e12)
 GPU_STEP_OVERHEAD = (10e-3, 1e-3)  # s, with the low and high bandwidth
 GPU_MEMORY = 80e9       # an 80 GB H100
