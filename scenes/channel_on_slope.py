@@ -1,14 +1,16 @@
-"""Channels and tubes at a scale two cores resolve: model 2's flow made similar and smaller.
+"""Channels at a scale two cores resolve: model 2's flow made similar and smaller.
 
 Lava of the age law mu = mu* + alpha t wells up through a vent on a 20 degree flank that eases
 to 8 degrees 6 m downslope. The paper's model 2 (mu* = 1e4 Pa s, alpha = 100 Pa, 71 m^3/s on
-its flank's 4.4 degrees) and this scene share the groups of lava_taichi/setup/similarity.py:
-the stiffening time against the spreading time, tau/t0 = 1.52, and the vent's radius against
-the flow's length scale, r/l = 0.38; the Reynolds number is about 0.5 in both. The flow's depth
-scale h0 = (3 mu* Q / (rho g))^(1/4) = 0.40 m is 8 particles of 0.05 m, and the run lasts
-T = 20 t0 = 45 s (T/tau = 13; the paper's 8000 s are 122 t0). The steeper flank is what makes it
-affordable: the lava erupted by T/t0 is s^-2 (T/t0) h0^3 particles, 80 000 here. Read the
-channel and the tube with ``lava-taichi slice DIR --across N``.
+the 4.4 degrees of its flank below the vent) and this scene share the groups of
+lava_taichi/setup/similarity.py: the stiffening time against the spreading time, tau/t0 = 1.51
+here and 1.54 there, and the vent's radius against the flow's length scale, r/l = 0.38 in both;
+the Reynolds number is 0.52 here and 0.47 there. The depth scale h0 = (3 mu* Q / (rho g))^(1/4)
+= 0.40 m is 8 particles of 0.05 m. The run lasts T = 90 s = 41 t0 (T/tau = 27; the paper's
+8000 s are 123 t0). The steeper flank is what makes it affordable: the lava erupted by T/t0 is
+s^-2 (T/t0) h0^3, 160 000 particles here. What it does not keep is the flow's aspect ratio,
+h0/l = tan(slope). Read its levees and core with ``lava-taichi slice DIR --across N``, or all
+its snapshots with ``python benchmarks/channel.py``.
 """
 
 from lava_taichi.parameters import declare
@@ -21,7 +23,7 @@ PARAMETERS = {
     "viscosity": 1e3,
     "viscosity_rate": 300.0,
     "vent_radius": 0.42,
-    "vent_velocity": 0.39,
+    "vent_velocity": 0.4,
     "vent_x": 0.0,
     "vent_y": 0.0,
     "slope_angle": 20.0,
@@ -32,7 +34,7 @@ PARAMETERS = {
     "terrain_size": 20.0,
     "terrain_cell": 0.1,
     "domain_half_width": 16.0,
-    "end_time": 45.0,
+    "end_time": 90.0,
     "snapshot_interval": 3.0,
 }
 PRESETS = {"preview": {"particle_diameter": 0.1}}

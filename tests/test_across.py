@@ -88,7 +88,7 @@ def near(measured, built):
     return np.all(np.abs(np.asarray(measured) - built) <= TOLERANCE)
 
 
-def assert_channel_as_built(result, field="crystal_fraction"):
+def assert_channel_as_built(result, field="crystal_fraction", levee_speed=0.0):
     for k in range(result.sizes["section"]):
         at = result.isel(section=k, stream=0)
         assert list(streams(result, k)) == [0] and str(at.stream_class.values) == "channel"
@@ -103,6 +103,7 @@ def assert_channel_as_built(result, field="crystal_fraction"):
         core_value, stiff_value = CORE_AND_STIFF[field]
         assert float(at.core_value) == pytest.approx(core_value, abs=0.01)
         assert at.levee_value.values == pytest.approx([stiff_value] * 2, abs=0.01)
+        assert at.levee_speed.values == pytest.approx([levee_speed] * 2, rel=0.03, abs=1e-9)
         assert np.isnan(at.roof_thickness) and int(at.core_on_ground) == 1
 
 
@@ -114,6 +115,11 @@ def test_a_channel_between_levees_is_measured_as_built(field):
     assert np.allclose(result.normal_x, 1.0, atol=0.01)  # normal to the flow along x
     spacing = np.diff(result.s.values)
     assert spacing == pytest.approx([result.attrs["spacing"]] * 3)
+
+
+def test_levees_that_creep_are_measured_at_their_speed():
+    result = across(straight(channel, crust_speed=0.1 * SPEED), 4, D, vent=VENT)
+    assert_channel_as_built(result, levee_speed=0.1 * SPEED)
 
 
 @pytest.mark.parametrize("crust_speed, kind", [(0.0, "tube"), (SPEED, "enclosed")])

@@ -48,6 +48,7 @@ PER_SIDE = {
     "levee_width": ("m", "levee width"),
     "levee_height": ("m", "levee crest above the channel floor"),
     "levee_value": ("", "mean field of the levee's stiff particles"),
+    "levee_speed": ("m s-1", "mean speed of the levee's stiff particles down the path"),
 }
 
 
@@ -213,7 +214,8 @@ def across_table(result: xr.Dataset):
     prints."""
     sides = {f"{side[0].upper()}{short}": result[name].sel(side=side, drop=True)
              for side in SIDES for name, short in (("levee_width", "w"), ("levee_height", "h"),
-                                                   ("levee_value", "_value"))}
+                                                   ("levee_value", "_value"),
+                                                   ("levee_speed", "_speed"))}
     columns = {"class": result.stream_class, "u": result.stream_u, "width": result.stream_width,
                "thick": result.stream_thickness, **sides, "core_value": result.core_value,
                "core_area": result.core_area, "core_w": result.core_width,

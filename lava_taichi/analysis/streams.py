@@ -11,7 +11,8 @@ beside the core:
 the left one at greater u (the section's u axis is z x the path's tangent: left looking down the
 path), the right one at smaller u; each has a width (its columns), a height (its crest, the top of
 its highest cell, above the channel floor, the bottom of the core's lowest cell) and the mean
-field of its stiff particles, against the core's.
+field and mean speed down the path of its stiff particles, against the core's (a levée is a
+bank: it stands while the core runs past it).
 
 A stream is, by its core:
 
@@ -52,6 +53,7 @@ class Stream:
     levee_width: tuple[float, float]  # left, right, m
     levee_height: tuple[float, float]  # crest above the channel floor, m (NaN: none)
     levee_value: tuple[float, float]  # mean field of the levée's stiff particles
+    levee_speed: tuple[float, float]  # their mean velocity down the path, m/s
 
 
 def find_streams(grid: SectionGrid, rule: CarapaceRule, values: np.ndarray,
@@ -93,7 +95,7 @@ def _stream(grid, body, stiff, speed, particles: _Particles) -> Stream:
         return Stream("stiff", *extent, thickness, core_area=0.0, core_width=0.0,
                       core_speed=np.nan, core_value=np.nan, core_on_ground=False,
                       roof_thickness=np.nan, levee_width=(0.0, 0.0), levee_height=none,
-                      levee_value=none)
+                      levee_value=none, levee_speed=none)
     core_columns = np.flatnonzero(core.any(axis=0))
     column = np.arange(body.shape[1])[None, :]
     floor = grid.origin[1] + grid.cell * np.flatnonzero(core.any(axis=1))[0]
@@ -113,7 +115,8 @@ def _stream(grid, body, stiff, speed, particles: _Particles) -> Stream:
                   roof_thickness=roof_thickness(grid, core) if roofed else np.nan,
                   levee_width=tuple(levee[0] for levee in levees),
                   levee_height=tuple(levee[1] for levee in levees),
-                  levee_value=tuple(levee[2] for levee in levees))
+                  levee_value=tuple(levee[2] for levee in levees),
+                  levee_speed=tuple(levee[3] for levee in levees))
 
 
 def _largest(region: np.ndarray) -> np.ndarray | None:
@@ -131,11 +134,13 @@ def _extent(grid: SectionGrid, columns: np.ndarray) -> tuple[float, float]:
     return float(grid.origin[0] + grid.cell * columns.min() + 0.5 * width), float(width)
 
 
-def _levee(grid, side, stiff, floor, particles) -> tuple[float, float, float]:
-    """Width (m), crest above ``floor`` (m) and mean field of the stiff particles of the cells
-    ``side`` of a stream beside its core; (0, NaN, NaN) where there are none."""
+def _levee(grid, side, stiff, floor, particles) -> tuple[float, float, float, float]:
+    """Width (m), crest above ``floor`` (m), mean field and mean speed down the path (m/s) of
+    the stiff particles of the cells ``side`` of a stream beside its core; (0, NaN, NaN, NaN)
+    where there are none."""
     if not side.any():
-        return 0.0, np.nan, np.nan
+        return 0.0, np.nan, np.nan, np.nan
     width = float(side.any(axis=0).sum() * grid.cell)
     crest = grid.origin[1] + grid.cell * (np.flatnonzero(side.any(axis=1))[-1] + 1)
-    return width, float(crest - floor), particles.mean(side & stiff, particles.values, True)
+    return (width, float(crest - floor), particles.mean(side & stiff, particles.values, True),
+            particles.mean(side & stiff, particles.speeds, True))

@@ -21,10 +21,14 @@ def _smooth_noise(rng, shape, scale_cells: float) -> np.ndarray:
     return smooth / (smooth.std() or 1.0)
 
 
+BUMP_SIZE = 300.0 / 8000.0  # the flank's bumps, a fraction of its size (300 m on the paper's)
+
+
 def volcano_flank(size: float = 8000.0, cell: float = 20.0, relief: float = 800.0,
                   roughness: float = 0.08, valleys: int = 5, seed: int = 1) -> Heightfield:
     """A volcano flank for models 1-2: a slope falling from the summit (south) northwards,
-    with radial valleys and ridges that split flows, and small-scale roughness."""
+    with radial valleys and ridges that split flows, and small-scale roughness. Its shape is
+    the same at every size: scaled by ``size`` across and ``relief`` up."""
     rng = np.random.default_rng(seed)
     n = int(round(size / cell)) + 1
     y, x = np.meshgrid(np.linspace(0, size, n), np.linspace(0, size, n), indexing="ij")
@@ -37,7 +41,7 @@ def volcano_flank(size: float = 8000.0, cell: float = 20.0, relief: float = 800.
     corrugation = np.cos(valleys * (azimuth - np.pi / 2) * 6 + phases[0]) \
         + 0.5 * np.cos(valleys * 1.7 * (azimuth - np.pi / 2) * 6 + phases[1])
     ridges = 0.04 * relief * corrugation * np.clip(distance / size, 0, 1)
-    bumps = roughness * relief * 0.25 * _smooth_noise(rng, x.shape, 300.0 / cell)
+    bumps = roughness * relief * 0.25 * _smooth_noise(rng, x.shape, BUMP_SIZE * size / cell)
     return Heightfield(0.0, 0.0, cell, cell, cone + ridges + bumps)
 
 

@@ -1,0 +1,208 @@
+"""Channels forming in model 2's flow made smaller (scenes/channel_on_slope.py on a plane,
+scenes/model2_similar.py on the paper's own flank), measured across the flow.
+
+    python benchmarks/channel.py [--scene NAME] [--set NAME=VALUE ...] [--output NAME]
+                                 [--run DIR] [--sections N] [--quick]
+
+Runs the scene (its defaults: d = 0.05 m, 8 particles through the depth scale, to 90 s; with
+--quick the preview's d = 0.1 m; --set as ``lava-taichi run``) into DIR (default
+runs/OUTPUT), resumed if DIR holds its checkpoint, then
+cuts every snapshot across its flow (lava_taichi.analysis.across, as ``lava-taichi slice DIR
+--across N`` does) and records, per snapshot: the flow's length and width, the most streams a
+section holds, the share of sections that are a channel or a tube, the levees (width, height
+above the channel floor, viscosity), the flowing core (width, area, speed, viscosity) and the
+flow's thickness in particle diameters; stiff lava by viscosity, or by age with
+``--field age`` (a control run whose viscosity does not rise with age). Writes
+benchmarks/results/OUTPUT.json and OUTPUT.png (default OUTPUT: the scene's name; the measures
+against time, and the middle section at four times) and prints the table of
+docs/validation/channels.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+def run_scene(scene: str, out: Path, settings: list[str], quick: bool) -> float:
+    """Run the scene into ``out`` (resumed if a checkpoint is there); its wall time, s."""
+    command = [sys.executable, "-m", "lava_taichi.cli", "run"]
+    command += ["--resume", str(out)] if (out / "params.json").exists() else \
+        [str(ROOT / "scenes" / f"{scene}.py"), "--out", str(out)] \
+        + (["--preset", "preview"] if quick else []) \
+        + [part for setting in settings for part in ("--set", setting)]
+    start = time.perf_counter()
+    subprocess.run(command, check=True)
+    return time.perf_counter() - start
+
+
+def cut(ds, d: float, vent: dict | None, sections: int, field: str):
+    """``across`` of one snapshot with up to ``sections`` sections (fewer on a short path:
+    no closer than their slabs); None while the lava is still a pool round the vent."""
+    from lava_taichi.analysis.across import across
+    from lava_taichi.analysis.flow_path import flow_path
+    from lava_taichi.analysis.slice_plane import slab_thickness
+    from lava_taichi.errors import UsageError
+
+    try:
+        path = flow_path(ds["position"].values, d, vent)
+    except UsageError:
+        return None
+    fit = int((path.end - path.start) // slab_thickness(d))
+    if fit < 1:
+        return None
+    return across(ds, min(sections, fit), d, field, vent=vent, path=path)
+
+
+def measure(run: Path, sections: int, field: str) -> list[dict]:
+    from lava_taichi.runs.run_directory import RunDirectory, read_snapshot
+    from lava_taichi.viz.render import run_info
+
+    directory = RunDirectory(run)
+    d = directory.params()["particle_diameter"]["value"]
+    vent = run_info(directory).get("vent")
+    rows = []
+    for path in directory.snapshot_paths():
+        ds = read_snapshot(path)
+        if ds.sizes.get("particle", 0) < 100:
+            continue
+        result = cut(ds, d, vent, sections, field)
+        if result is None:
+            rows.append({"time": float(ds["time"]), "particles": int(ds.sizes["particle"]),
+                         "path_length": 0.0, "snapshot": str(path)})
+            continue
+        rows.append(summarise(result, int(ds.sizes["particle"]), d))
+        rows[-1]["snapshot"] = str(path)
+    return rows
+
+
+def summarise(result, particles: int, d: float) -> dict:
+    """One snapshot's sections in the numbers the table and the figure show."""
+    kinds = result.stream_class.values
+    channel = kinds == "channel"
+    levees = result.levee_height.values[channel]
+    pick = lambda name, where: float(np.nanmean(result[name].values[where])) \
+        if where.any() else float("nan")  # noqa: E731
+    return {
+        "time": float(result.attrs["time"]), "particles": particles,
+        "path_length": float(result.attrs["path_length"]),
+        "mean_width": float(result.attrs["mean_width"]),
+        "stream_count": int(result.stream_count.max()),
+        "channel_fraction": float(channel.any(axis=1).mean()),
+        "tube_fraction": float((kinds == "tube").any(axis=1).mean()),
+        "thickness_particles": float(np.nanmax(result.stream_thickness.values) / d),
+        "levee_width": pick("levee_width", channel[..., None].repeat(2, axis=-1)),
+        "levee_height": float(np.nanmean(levees)) if channel.any() else float("nan"),
+        "levee_viscosity": pick("levee_value", channel[..., None].repeat(2, axis=-1)),
+        "levee_speed": pick("levee_speed", channel[..., None].repeat(2, axis=-1)),
+        "core_viscosity": pick("core_value", channel),
+        "core_width": pick("core_width", channel),
+        "core_area": pick("core_area", channel),
+        "core_speed": pick("core_speed", channel),
+        "roof_thickness": pick("roof_thickness", kinds == "tube"),
+        "core_threshold": float(result.attrs["threshold"]),
+    }
+
+
+def plot(rows: list[dict], run: Path, sections: int, field: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lava_taichi.runs.run_directory import RunDirectory, read_snapshot
+    from lava_taichi.viz.render import run_info
+
+    measured = [r for r in rows if r.get("path_length", 0) > 0]
+    t = np.array([r["time"] for r in measured])
+    fig = plt.figure(figsize=(13, 8))
+    layout = fig.add_gridspec(2, 4, height_ratios=(1.0, 1.1))
+    ax = fig.add_subplot(layout[0, :2])
+    ax.plot(t, [r["channel_fraction"] for r in measured], "C0o-", label="sections a channel")
+    ax.plot(t, [r["tube_fraction"] for r in measured], "C3s-", label="sections a tube")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("share of sections")
+    ax.legend(fontsize=8)
+    ax = fig.add_subplot(layout[0, 2:])
+    ax.plot(t, [r["levee_viscosity"] - r["core_viscosity"] for r in measured], "C1o-",
+            label=f"levee over core, {field}")
+    ax.plot(t, [r["levee_height"] for r in measured], "C2^-", label="levee height (m)")
+    ax.plot(t, [r["core_speed"] for r in measured], "C4v-", label="core speed (m/s)")
+    ax.plot(t, [r["levee_speed"] for r in measured], "C5<-", label="levee speed (m/s)")
+    ax.set_xlabel("t (s)")
+    ax.legend(fontsize=8)
+    directory = RunDirectory(run)
+    d = directory.params()["particle_diameter"]["value"]
+    vent = run_info(directory).get("vent")
+    shown = [measured[int(k)] for k in np.linspace(0, len(measured) - 1, 4).round()]
+    for j, row in enumerate(shown):
+        result = cut(read_snapshot(row["snapshot"]), d, vent, sections, field)
+        k = result.sizes["section"] // 2
+        mine = result.particle_section.values == k
+        ax = fig.add_subplot(layout[1, j])
+        points = ax.scatter(result.section_u.values[mine], result.section_z.values[mine],
+                            c=result.section_value.values[mine], s=4, cmap="magma_r", lw=0)
+        stiff = result.is_stiff.values[mine] == 1
+        ax.scatter(result.section_u.values[mine][stiff], result.section_z.values[mine][stiff],
+                   s=0.5, c="C0", lw=0)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {row['time']:.0f} s, s = {float(result.s[k]):.2g} m: "
+                     f"{result.stream_class.values[k, 0]}", fontsize=9)
+        ax.set_xlabel("u across the path (m)")
+        fig.colorbar(points, ax=ax, orientation="horizontal", fraction=0.05,
+                     label=field)
+    fig.suptitle(f"{run.name}: sections across the flow (blue dots: stiff lava)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--scene", default="channel_on_slope")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--output", help="name of the results and of the run folder")
+    parser.add_argument("--run", type=Path, help="run folder (default runs/OUTPUT)")
+    parser.add_argument("--field", default="viscosity", choices=("viscosity", "age"))
+    parser.add_argument("--sections", type=int, default=8)
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    output = args.output or args.scene
+    run = args.run or ROOT / "runs" / output
+    wall = run_scene(args.scene, run, args.set, args.quick)
+    rows = measure(run, args.sections, args.field)
+    record = {"command": " ".join(sys.argv), "commit": _commit(), "run": str(run),
+              "wall_time": wall, "sections": args.sections, "field": args.field,
+              "snapshots": rows}
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"{output}.json").write_text(json.dumps(record, indent=1))
+    plot(rows, run, args.sections, args.field, RESULTS / f"{output}.png")
+    print(f"| t (s) | particles | length (m) | width (m) | thickness (d) | channel | tube | "
+          f"levee h (m) | levee - core (log10 Pa s) | core, levee speed (m/s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if r.get("path_length", 0) > 0:
+            print(f"| {r['time']:.0f} | {r['particles']} | {r['path_length']:.2f} | "
+                  f"{r['mean_width']:.2f} | {r['thickness_particles']:.1f} | "
+                  f"{r['channel_fraction']:.2f} | {r['tube_fraction']:.2f} | "
+                  f"{r['levee_height']:.2f} | {r['levee_viscosity'] - r['core_viscosity']:.2f} "
+                  f"| {r['core_speed']:.3f}, {r['levee_speed']:.3f} |")
+
+
+def _commit() -> str:
+    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                          text=True).stdout.strip()
+
+
+if __name__ == "__main__":
+    main()
