@@ -24,7 +24,6 @@ import argparse
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -33,16 +32,18 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
 
-def run_scene(scene: str, out: Path, settings: list[str], quick: bool) -> float:
-    """Run the scene into ``out`` (resumed if a checkpoint is there); its wall time, s."""
-    command = [sys.executable, "-m", "lava_taichi.cli", "run"]
-    command += ["--resume", str(out)] if (out / "params.json").exists() else \
-        [str(ROOT / "scenes" / f"{scene}.py"), "--out", str(out)] \
-        + (["--preset", "preview"] if quick else []) \
-        + [part for setting in settings for part in ("--set", setting)]
-    start = time.perf_counter()
-    subprocess.run(command, check=True)
-    return time.perf_counter() - start
+def run_scene(scene: str, out: Path, settings: list[str], quick: bool) -> dict:
+    """Run the scene into ``out`` (resumed if a checkpoint is there, left as it is if it
+    finished); its run.json, with the wall time and health of the whole run."""
+    record = out / "run.json"
+    if not (record.exists() and "finished" in json.loads(record.read_text())["timing"]):
+        command = [sys.executable, "-m", "lava_taichi.cli", "run"]
+        command += ["--resume", str(out)] if (out / "params.json").exists() else \
+            [str(ROOT / "scenes" / f"{scene}.py"), "--out", str(out)] \
+            + (["--preset", "preview"] if quick else []) \
+            + [part for setting in settings for part in ("--set", setting)]
+        subprocess.run(command, check=True)
+    return json.loads(record.read_text())
 
 
 def cut(ds, d: float, vent: dict | None, sections: int, field: str):
@@ -102,9 +103,9 @@ def summarise(result, particles: int, d: float) -> dict:
         "thickness_particles": float(np.nanmax(result.stream_thickness.values) / d),
         "levee_width": pick("levee_width", channel[..., None].repeat(2, axis=-1)),
         "levee_height": float(np.nanmean(levees)) if channel.any() else float("nan"),
-        "levee_viscosity": pick("levee_value", channel[..., None].repeat(2, axis=-1)),
+        "levee_value": pick("levee_value", channel[..., None].repeat(2, axis=-1)),
         "levee_speed": pick("levee_speed", channel[..., None].repeat(2, axis=-1)),
-        "core_viscosity": pick("core_value", channel),
+        "core_value": pick("core_value", channel),
         "core_width": pick("core_width", channel),
         "core_area": pick("core_area", channel),
         "core_speed": pick("core_speed", channel),
@@ -134,7 +135,7 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, path: Path) -> 
     ax.set_ylabel("share of sections")
     ax.legend(fontsize=8)
     ax = fig.add_subplot(layout[0, 2:])
-    ax.plot(t, [r["levee_viscosity"] - r["core_viscosity"] for r in measured], "C1o-",
+    ax.plot(t, [r["levee_value"] - r["core_value"] for r in measured], "C1o-",
             label=f"levee over core, {field}")
     ax.plot(t, [r["levee_height"] for r in measured], "C2^-", label="levee height (m)")
     ax.plot(t, [r["core_speed"] for r in measured], "C4v-", label="core speed (m/s)")
@@ -179,23 +180,24 @@ def main() -> None:
     args = parser.parse_args()
     output = args.output or args.scene
     run = args.run or ROOT / "runs" / output
-    wall = run_scene(args.scene, run, args.set, args.quick)
+    ran = run_scene(args.scene, run, args.set, args.quick)
     rows = measure(run, args.sections, args.field)
     record = {"command": " ".join(sys.argv), "commit": _commit(), "run": str(run),
-              "wall_time": wall, "sections": args.sections, "field": args.field,
-              "snapshots": rows}
+              "overrides": ran["overrides"], "health": ran["health"],
+              "wall_time": ran["timing"]["finished"] - ran["timing"]["started"],
+              "sections": args.sections, "field": args.field, "snapshots": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{output}.json").write_text(json.dumps(record, indent=1))
     plot(rows, run, args.sections, args.field, RESULTS / f"{output}.png")
     print(f"| t (s) | particles | length (m) | width (m) | thickness (d) | channel | tube | "
-          f"levee h (m) | levee - core (log10 Pa s) | core, levee speed (m/s) |")
+          f"levee h (m) | levee - core (field) | core, levee speed (m/s) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if r.get("path_length", 0) > 0:
             print(f"| {r['time']:.0f} | {r['particles']} | {r['path_length']:.2f} | "
                   f"{r['mean_width']:.2f} | {r['thickness_particles']:.1f} | "
                   f"{r['channel_fraction']:.2f} | {r['tube_fraction']:.2f} | "
-                  f"{r['levee_height']:.2f} | {r['levee_viscosity'] - r['core_viscosity']:.2f} "
+                  f"{r['levee_height']:.2f} | {r['levee_value'] - r['core_value']:.2f} "
                   f"| {r['core_speed']:.3f}, {r['levee_speed']:.3f} |")
 
 
