@@ -114,29 +114,37 @@ def summarise(result, particles: int, d: float) -> dict:
     }
 
 
-def plot(rows: list[dict], run: Path, sections: int, field: str, path: Path) -> None:
+LABELS = {"viscosity": "log10 viscosity (Pa s)", "age": "age (s)"}
+
+
+def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
+         path: Path) -> None:
+    """The measures against time (top), and the middle section at four times, one row each at
+    one scale, the stiff lava outlined in blue."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
+    from matplotlib.tri import Triangulation
 
     from lava_taichi.runs.run_directory import RunDirectory, read_snapshot
     from lava_taichi.viz.render import run_info
 
     measured = [r for r in rows if r.get("path_length", 0) > 0]
     t = np.array([r["time"] for r in measured])
-    fig = plt.figure(figsize=(13, 8))
-    layout = fig.add_gridspec(2, 4, height_ratios=(1.0, 1.1))
-    ax = fig.add_subplot(layout[0, :2])
+    fig = plt.figure(figsize=(13, 11))
+    layout = fig.add_gridspec(5, 2, height_ratios=(2.2, 1, 1, 1, 1))
+    ax = fig.add_subplot(layout[0, 0])
     ax.plot(t, [r["channel_fraction"] for r in measured], "C0o-", label="sections a channel")
     ax.plot(t, [r["tube_fraction"] for r in measured], "C3s-", label="sections a tube")
     ax.set_ylim(-0.05, 1.05)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("share of sections")
     ax.legend(fontsize=8)
-    ax = fig.add_subplot(layout[0, 2:])
+    ax = fig.add_subplot(layout[0, 1])
     ax.plot(t, [r["levee_value"] - r["core_value"] for r in measured], "C1o-",
-            label=f"levee over core, {field}")
+            label=f"levee over core, {LABELS[field]}")
     ax.plot(t, [r["levee_height"] for r in measured], "C2^-", label="levee height (m)")
     ax.plot(t, [r["core_speed"] for r in measured], "C4v-", label="core speed (m/s)")
     ax.plot(t, [r["levee_speed"] for r in measured], "C5<-", label="levee speed (m/s)")
@@ -146,24 +154,32 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, path: Path) -> 
     d = directory.params()["particle_diameter"]["value"]
     vent = run_info(directory).get("vent")
     shown = [measured[int(k)] for k in np.linspace(0, len(measured) - 1, 4).round()]
-    for j, row in enumerate(shown):
-        result = cut(read_snapshot(row["snapshot"]), d, vent, sections, field)
+    cuts = [cut(read_snapshot(row["snapshot"]), d, vent, sections, field) for row in shown]
+    values = np.concatenate([result.section_value.values for result in cuts])
+    norm = Normalize(*np.percentile(values, [2, 98]))
+    span = max(float(np.abs(result.section_u).max()) for result in cuts) + d
+    for j, (row, result) in enumerate(zip(shown, cuts)):
         k = result.sizes["section"] // 2
         mine = result.particle_section.values == k
-        ax = fig.add_subplot(layout[1, j])
-        points = ax.scatter(result.section_u.values[mine], result.section_z.values[mine],
-                            c=result.section_value.values[mine], s=4, cmap="magma_r", lw=0)
-        stiff = result.is_stiff.values[mine] == 1
-        ax.scatter(result.section_u.values[mine][stiff], result.section_z.values[mine][stiff],
-                   s=0.5, c="C0", lw=0)
+        u, z = result.section_u.values[mine], result.section_z.values[mine]
+        ax = fig.add_subplot(layout[1 + j, :])
+        points = ax.scatter(u, z, c=result.section_value.values[mine], s=6, cmap="magma_r",
+                            norm=norm, lw=0)
+        stiff = result.is_stiff.values[mine].astype(float)
+        if 0 < stiff.sum() < len(stiff):
+            mesh = Triangulation(u, z)
+            corners = np.stack([mesh.x[mesh.triangles], mesh.y[mesh.triangles]], axis=-1)
+            sides = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=-1)
+            mesh.set_mask(sides.max(axis=1) > 2 * d)
+            ax.tricontour(mesh, stiff, levels=[0.5], colors="C0", linewidths=1)
+        ax.set_xlim(-span, span)
         ax.set_aspect("equal")
-        ax.set_title(f"t = {row['time']:.0f} s, s = {float(result.s[k]):.2g} m: "
+        ax.set_ylabel("z (m)")
+        ax.set_title(f"t = {row['time']:.0f} s, {float(result.s[k]):.2g} m down the path: "
                      f"{result.stream_class.values[k, 0]}", fontsize=9)
-        ax.set_xlabel("u across the path (m)")
-        fig.colorbar(points, ax=ax, orientation="horizontal", fraction=0.05,
-                     label=field)
-    fig.suptitle(f"{run.name}: sections across the flow (blue dots: stiff lava)")
-    fig.tight_layout()
+    ax.set_xlabel("u, across the path (m; left looking down it)")
+    fig.colorbar(points, ax=fig.axes[2:], fraction=0.02, label=LABELS[field])
+    fig.suptitle(f"{title}: sections across the flow (blue: the stiff lava's outline)")
     fig.savefig(path, dpi=110)
 
 
@@ -188,7 +204,7 @@ def main() -> None:
               "sections": args.sections, "field": args.field, "snapshots": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{output}.json").write_text(json.dumps(record, indent=1))
-    plot(rows, run, args.sections, args.field, RESULTS / f"{output}.png")
+    plot(rows, run, args.sections, args.field, output, RESULTS / f"{output}.png")
     print(f"| t (s) | particles | length (m) | width (m) | thickness (d) | channel | tube | "
           f"levee h (m) | levee - core (field) | core, levee speed (m/s) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
