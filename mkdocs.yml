@@ -64,6 +64,8 @@ nav:
       - scenes/vent-on-plane.md
       - scenes/model1.md
       - scenes/model2.md
+      - scenes/channel-on-slope.md
+      - scenes/model2-similar.md
       - scenes/model3.md
       - scenes/real-dem-dome.md
       - scenes/resting-pool.md
@@ -93,6 +95,7 @@ nav:
       - validation/paper-models.md
       - validation/dam-break.md
       - validation/slopes.md
+      - validation/channels.md
       - validation/domes.md
       - validation/stability.md
       - benchmarks/run-time.md

@@ -180,7 +180,10 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
     ax.set_xlabel("u, across the path (m; left looking down it)")
     fig.colorbar(points, ax=fig.axes[2:], fraction=0.02, label=LABELS[field])
     fig.suptitle(f"{title}: sections across the flow (blue: the stiff lava's outline)")
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=72)
+    from PIL import Image  # 256 colours: a fifth of the bytes of the thousands of dots
+
+    Image.open(path).convert("RGB").quantize(256).save(path, optimize=True)
 
 
 def main() -> None:

@@ -32,10 +32,6 @@ class FlowScales:
     vent: float          # r / l
     duration: float      # T / t0
 
-    def groups(self) -> dict[str, float]:
-        """The dimensionless groups two similar flows share."""
-        return {"stiffening": self.stiffening, "vent": self.vent, "duration": self.duration}
-
 
 def flow_scales(flux: float, viscosity: float, viscosity_rate: float, density: float,
                 gravity: float, slope: float, vent_radius: float, duration: float) -> FlowScales:
