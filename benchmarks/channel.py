@@ -143,13 +143,16 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
     ax.set_ylabel("share of sections")
     ax.legend(fontsize=8)
     ax = fig.add_subplot(layout[0, 1])
-    ax.plot(t, [r["levee_value"] - r["core_value"] for r in measured], "C1o-",
-            label=f"levee over core, {LABELS[field]}")
     ax.plot(t, [r["levee_height"] for r in measured], "C2^-", label="levee height (m)")
     ax.plot(t, [r["core_speed"] for r in measured], "C4v-", label="core speed (m/s)")
     ax.plot(t, [r["levee_speed"] for r in measured], "C5<-", label="levee speed (m/s)")
     ax.set_xlabel("t (s)")
-    ax.legend(fontsize=8)
+    ax.set_ylim(bottom=0.0)
+    ax.legend(fontsize=8, loc="upper left")
+    contrast = ax.twinx()
+    contrast.plot(t, [r["levee_value"] - r["core_value"] for r in measured], "C1o-")
+    contrast.set_ylabel(f"levee over core (orange), {LABELS[field]}", color="C1")
+    contrast.set_ylim(bottom=0.0)
     directory = RunDirectory(run)
     d = directory.params()["particle_diameter"]["value"]
     vent = run_info(directory).get("vent")
@@ -178,7 +181,7 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
         ax.set_title(f"t = {row['time']:.0f} s, {float(result.s[k]):.2g} m down the path: "
                      f"{result.stream_class.values[k, 0]}", fontsize=9)
     ax.set_xlabel("u, across the path (m; left looking down it)")
-    fig.colorbar(points, ax=fig.axes[2:], fraction=0.02, label=LABELS[field])
+    fig.colorbar(points, ax=fig.axes[3:], fraction=0.02, label=LABELS[field])
     fig.suptitle(f"{title}: sections across the flow (blue: the stiff lava's outline)")
     fig.savefig(path, dpi=72)
     from PIL import Image  # 256 colours: a fifth of the bytes of the thousands of dots
