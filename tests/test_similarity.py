@@ -77,3 +77,12 @@ def test_model_2_on_its_own_flank_made_smaller_is_the_same_flow():
             model2.terrain.height(x, y) - model2.terrain.height(model2.params.vent_x,
                                                                 model2.params.vent_y)),
             abs=1e-6)
+
+
+def test_a_ridge_down_the_flank_stands_on_it_from_its_start():
+    plain = slope_with_runout(20.0, 6.0, 0.1, 20.0, 8.0, 6.0)
+    ridged = slope_with_runout(20.0, 6.0, 0.1, 20.0, 8.0, 6.0, ridge_height=0.8,
+                               ridge_start=1.5, ridge_width=1.0)
+    rise = lambda x, y: float(ridged.height(x, y) - plain.height(x, y))  # noqa: E731
+    assert rise(1.4, 0.0) == 0.0 and rise(3.0, 0.0) == pytest.approx(0.8)
+    assert rise(3.0, 0.25) == pytest.approx(0.4) and rise(3.0, -0.6) == 0.0

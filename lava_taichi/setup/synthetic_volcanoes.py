@@ -80,16 +80,23 @@ def inclined_plane(size: float, cell: float, slope_degrees: float) -> Heightfiel
 
 
 def slope_with_runout(length: float, width: float, cell: float, slope_degrees: float,
-                      runout_degrees: float, break_distance: float,
-                      break_width: float = 1.0) -> Heightfield:
+                      runout_degrees: float, break_distance: float, break_width: float = 1.0,
+                      ridge_height: float = 0.0, ridge_start: float = 0.0,
+                      ridge_width: float = 1.0) -> Heightfield:
     """A flank falling along +x at ``slope_degrees`` that eases to ``runout_degrees`` around
     x = ``break_distance`` (a tanh blend ``break_width`` wide), from x = -0.1 length to 0.9
-    length and y = -width/2 to width/2; z = 0 at x = 0."""
+    length and y = -width/2 to width/2; z = 0 at x = 0. With ``ridge_height``, a ridge down
+    the flank's centreline splits a flow from a vent on it: a tent ``ridge_width`` wide at its
+    foot that rises over ``ridge_width`` from x = ``ridge_start`` to its full height."""
     nx, ny = int(round(length / cell)) + 1, int(round(width / cell)) + 1
     x = np.linspace(-0.1 * length, 0.9 * length, nx)
+    y = np.linspace(-width / 2, width / 2, ny)
     steep, gentle = np.tan(np.radians(slope_degrees)), np.tan(np.radians(runout_degrees))
     blend = 0.5 * (1.0 + np.tanh((x - break_distance) / break_width))
     gradient = steep + (gentle - steep) * blend
     z = np.concatenate([[0.0], np.cumsum(0.5 * (gradient[1:] + gradient[:-1]) * np.diff(x))])
     z = -(z - np.interp(0.0, x, z))
-    return Heightfield(float(x[0]), -width / 2, cell, cell, np.tile(z, (ny, 1)))
+    rise = np.clip((x - ridge_start) / ridge_width, 0.0, 1.0)
+    tent = np.clip(1.0 - 2.0 * np.abs(y) / ridge_width, 0.0, None)
+    return Heightfield(float(x[0]), -width / 2, cell, cell,
+                       z[None, :] + ridge_height * tent[:, None] * rise[None, :])
