@@ -47,69 +47,62 @@ def run_scene(scene: str, out: Path, settings: list[str], quick: bool) -> dict:
 
 
 def cut(ds, d: float, vent: dict | None, sections: int, field: str):
-    """``across`` of one snapshot with up to ``sections`` sections (fewer on a short path:
-    no closer than their slabs); None while the lava is still a pool round the vent."""
-    from lava_taichi.analysis.across import across
-    from lava_taichi.analysis.flow_path import flow_path
-    from lava_taichi.analysis.slice_plane import slab_thickness
+    """``across_at_most`` of one snapshot; None while the lava is still a pool round the vent
+    (no path, or one too short for a section)."""
+    from lava_taichi.analysis.across import across_at_most
     from lava_taichi.errors import UsageError
 
     try:
-        path = flow_path(ds["position"].values, d, vent)
+        return across_at_most(ds, sections, d, field, vent)
     except UsageError:
         return None
-    fit = int((path.end - path.start) // slab_thickness(d))
-    if fit < 1:
-        return None
-    return across(ds, min(sections, fit), d, field, vent=vent, path=path)
 
 
-def measure(run: Path, sections: int, field: str) -> list[dict]:
+def measure(run: Path, sections: int, field: str) -> tuple[list[dict], dict]:
+    """Each snapshot's row, and the sections of those that have a path (by snapshot path)."""
     from lava_taichi.runs.run_directory import RunDirectory, read_snapshot
     from lava_taichi.viz.render import run_info
 
     directory = RunDirectory(run)
     d = directory.params()["particle_diameter"]["value"]
     vent = run_info(directory).get("vent")
-    rows = []
+    rows, results = [], {}
     for path in directory.snapshot_paths():
         ds = read_snapshot(path)
-        if ds.sizes.get("particle", 0) < 100:
+        particles = int(ds.sizes.get("particle", 0))
+        if particles < 100:
             continue
         result = cut(ds, d, vent, sections, field)
-        if result is None:
-            rows.append({"time": float(ds["time"]), "particles": int(ds.sizes["particle"]),
-                         "path_length": 0.0, "snapshot": str(path)})
-            continue
-        rows.append(summarise(result, int(ds.sizes["particle"]), d))
-        rows[-1]["snapshot"] = str(path)
-    return rows
+        row = {"time": float(ds["time"]), "particles": particles, "path_length": 0.0} \
+            if result is None else summarise(result, particles, d)
+        rows.append({**row, "snapshot": str(path)})
+        if result is not None:
+            results[str(path)] = result
+    return rows, results
 
 
 def summarise(result, particles: int, d: float) -> dict:
-    """One snapshot's sections in the numbers the table and the figure show."""
-    kinds = result.stream_class.values
-    channel = kinds == "channel"
-    levees = result.levee_height.values[channel]
+    """One snapshot's sections in the numbers the table and the figure show: the sweep's
+    summary (across_summary) and, over the channels, their levées' and cores' measures."""
+    from lava_taichi.analysis.across import across_summary
+
+    channel = result.stream_class.values == "channel"
+    sides = channel[..., None].repeat(2, axis=-1)
     pick = lambda name, where: float(np.nanmean(result[name].values[where])) \
         if where.any() else float("nan")  # noqa: E731
     return {
         "time": float(result.attrs["time"]), "particles": particles,
         "path_length": float(result.attrs["path_length"]),
         "mean_width": float(result.attrs["mean_width"]),
-        "stream_count": int(result.stream_count.max()),
-        "channel_fraction": float(channel.any(axis=1).mean()),
-        "tube_fraction": float((kinds == "tube").any(axis=1).mean()),
+        **across_summary(result),
         "thickness_particles": float(np.nanmax(result.stream_thickness.values) / d),
-        "levee_width": pick("levee_width", channel[..., None].repeat(2, axis=-1)),
-        "levee_height": float(np.nanmean(levees)) if channel.any() else float("nan"),
-        "levee_value": pick("levee_value", channel[..., None].repeat(2, axis=-1)),
-        "levee_speed": pick("levee_speed", channel[..., None].repeat(2, axis=-1)),
+        "levee_width": pick("levee_width", sides),
+        "levee_value": pick("levee_value", sides),
+        "levee_speed": pick("levee_speed", sides),
         "core_value": pick("core_value", channel),
         "core_width": pick("core_width", channel),
         "core_area": pick("core_area", channel),
         "core_speed": pick("core_speed", channel),
-        "roof_thickness": pick("roof_thickness", kinds == "tube"),
         "core_threshold": float(result.attrs["threshold"]),
     }
 
@@ -117,8 +110,7 @@ def summarise(result, particles: int, d: float) -> dict:
 LABELS = {"viscosity": "log10 viscosity (Pa s)", "age": "age (s)"}
 
 
-def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
-         path: Path) -> None:
+def plot(rows: list[dict], results: dict, field: str, title: str, path: Path) -> None:
     """The measures against time (top), and the middle section at four times, one row each at
     one scale, the stiff lava outlined in blue."""
     import matplotlib
@@ -127,9 +119,6 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
     from matplotlib.tri import Triangulation
-
-    from lava_taichi.runs.run_directory import RunDirectory, read_snapshot
-    from lava_taichi.viz.render import run_info
 
     measured = [r for r in rows if r.get("path_length", 0) > 0]
     t = np.array([r["time"] for r in measured])
@@ -153,11 +142,9 @@ def plot(rows: list[dict], run: Path, sections: int, field: str, title: str,
     contrast.plot(t, [r["levee_value"] - r["core_value"] for r in measured], "C1o-")
     contrast.set_ylabel(f"levee over core (orange), {LABELS[field]}", color="C1")
     contrast.set_ylim(bottom=0.0)
-    directory = RunDirectory(run)
-    d = directory.params()["particle_diameter"]["value"]
-    vent = run_info(directory).get("vent")
     shown = [measured[int(k)] for k in np.linspace(0, len(measured) - 1, 4).round()]
-    cuts = [cut(read_snapshot(row["snapshot"]), d, vent, sections, field) for row in shown]
+    cuts = [results[row["snapshot"]] for row in shown]
+    d = cuts[0].attrs["particle_diameter"]
     values = np.concatenate([result.section_value.values for result in cuts])
     norm = Normalize(*np.percentile(values, [2, 98]))
     span = max(float(np.abs(result.section_u).max()) for result in cuts) + d
@@ -203,14 +190,14 @@ def main() -> None:
     output = args.output or args.scene
     run = args.run or ROOT / "runs" / output
     ran = run_scene(args.scene, run, args.set, args.quick)
-    rows = measure(run, args.sections, args.field)
+    rows, results = measure(run, args.sections, args.field)
     record = {"command": " ".join(sys.argv), "commit": _commit(), "run": str(run),
               "overrides": ran["overrides"], "health": ran["health"],
               "wall_time": ran["timing"]["finished"] - ran["timing"]["started"],
               "sections": args.sections, "field": args.field, "snapshots": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{output}.json").write_text(json.dumps(record, indent=1))
-    plot(rows, run, args.sections, args.field, output, RESULTS / f"{output}.png")
+    plot(rows, results, args.field, output, RESULTS / f"{output}.png")
     print(f"| t (s) | particles | length (m) | width (m) | thickness (d) | channel | tube | "
           f"levee h (m) | levee - core (field) | core, levee speed (m/s) |")
     print("|---|---|---|---|---|---|---|---|---|---|")

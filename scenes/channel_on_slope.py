@@ -15,16 +15,11 @@ snapshots with ``python benchmarks/channel.py``.
 """
 
 from lava_taichi.parameters import declare
-from lava_taichi.setup.scene import vent_scene
+from lava_taichi.setup.scene import SIMILAR_MODEL2_LAVA, vent_scene
 from lava_taichi.setup.synthetic_volcanoes import slope_with_runout
 
 PARAMETERS = {
-    "particle_diameter": 0.05,
-    "rheology": "age",
-    "viscosity": 1e3,
-    "viscosity_rate": 300.0,
-    "vent_radius": 0.42,
-    "vent_velocity": 0.4,
+    **SIMILAR_MODEL2_LAVA,
     "vent_x": 0.0,
     "vent_y": 0.0,
     "slope_angle": 20.0,
@@ -40,8 +35,6 @@ PARAMETERS = {
     "terrain_size": 20.0,
     "terrain_cell": 0.1,
     "domain_half_width": 16.0,
-    "end_time": 90.0,
-    "snapshot_interval": 3.0,
 }
 PRESETS = {"preview": {"particle_diameter": 0.1}}
 

@@ -9,18 +9,13 @@ particles of 0.05 m), which shares model 2's tau/t0 = 1.5 and r/l = 0.38 (mu* = 
 alpha = 100 Pa). 90 s here are 41 t0, the paper's 2700 s of its 8000.
 """
 
-from lava_taichi.setup.scene import flank_scene
+from lava_taichi.setup.scene import SIMILAR_MODEL2_LAVA, flank_scene
 
 LENGTH_SCALE = 0.028299  # l / l_paper: 1.104 m against 39.01 m
 DEPTH_SCALE = 0.13307  # h0 / h0_paper: 0.402 m against 3.020 m
 
 PARAMETERS = {
-    "particle_diameter": 0.05,
-    "rheology": "age",
-    "viscosity": 1e3,
-    "viscosity_rate": 300.0,
-    "vent_radius": 0.42,
-    "vent_velocity": 0.4,
+    **SIMILAR_MODEL2_LAVA,
     "vent_x": 4000.0 * LENGTH_SCALE,
     "vent_y": 1200.0 * LENGTH_SCALE,
     "domain_half_width": 1500.0 * LENGTH_SCALE,
@@ -30,8 +25,6 @@ PARAMETERS = {
     "terrain_roughness": 0.08,
     "terrain_seed": 1,
     "max_time_step": 0.02,
-    "end_time": 90.0,
-    "snapshot_interval": 3.0,
 }
 PRESETS = {"preview": {"particle_diameter": 0.1}}
 

@@ -18,7 +18,7 @@ def test_flow_scales_follow_the_lubrication_balance():
     one = flow_scales(1.0, 1e3, 100.0, 2600.0, 9.81, 0.1, 0.5, 100.0)
     assert one.depth**4 == pytest.approx(3e3 / (2600.0 * 9.81))
     assert one.length == pytest.approx(10.0 * one.depth)
-    assert one.time * 1.0 == pytest.approx(one.length**2 * one.depth)
+    assert one.time == pytest.approx(one.length**2 * one.depth)  # t0 = l^2 h0 / Q, Q = 1 m^3/s
     assert one.stiffening == pytest.approx(10.0 / one.time)
     two = flow_scales(2.0, 1e3, 100.0, 2600.0, 9.81, 0.1, 0.5, 100.0)
     assert two.depth / one.depth == pytest.approx(2.0**0.25)

@@ -199,14 +199,21 @@ def across_summary(result: xr.Dataset) -> dict[str, float]:
             if tubes.any() else np.nan}
 
 
+def across_at_most(ds: xr.Dataset, sections: int, particle_diameter: float,
+                   field: str | None = None, vent: dict | None = None) -> xr.Dataset:
+    """``across`` with up to ``sections`` sections: fewer on a short path, no closer than
+    their slabs' thickness (a UsageError where not even one fits)."""
+    path = flow_path(ds["position"].values, particle_diameter, vent)
+    fit = int((path.end - path.start) // slab_thickness(particle_diameter))
+    return across(ds, max(min(sections, fit), 1), particle_diameter, field, vent=vent,
+                  path=path)
+
+
 def measure_across(ds: xr.Dataset, particle_diameter: float,
                    vent: dict | None = None) -> dict[str, float]:
     """``across_summary`` of ``SUMMARY_SECTIONS`` sections of one snapshot (fewer on a short
-    path: no closer than their slabs' thickness)."""
-    path = flow_path(ds["position"].values, particle_diameter, vent)
-    sections = min(SUMMARY_SECTIONS,
-                   int((path.end - path.start) // slab_thickness(particle_diameter)))
-    return across_summary(across(ds, max(sections, 1), particle_diameter, vent=vent, path=path))
+    path)."""
+    return across_summary(across_at_most(ds, SUMMARY_SECTIONS, particle_diameter, vent=vent))
 
 
 def across_table(result: xr.Dataset):

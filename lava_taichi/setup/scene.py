@@ -164,6 +164,12 @@ FLANK_PARAMETERS = {
 }
 FLANK_PREVIEW = {"particle_diameter": 2.5, "vent_radius": 12.5, "end_time": 240.0,
                  "snapshot_interval": 20.0, "max_time_step": 0.1, "domain_half_width": 600.0}
+# Model 2's lava made similar and smaller (setup/similarity.py: its tau/t0 and r/l, 8 particles of
+# 0.05 m through the depth scale h0 = 0.40 m, 90 s = 41 t0), which the scenes channel_on_slope and
+# model2_similar both erupt.
+SIMILAR_MODEL2_LAVA = {"particle_diameter": 0.05, "rheology": "age", "viscosity": 1e3,
+                       "viscosity_rate": 300.0, "vent_radius": 0.42, "vent_velocity": 0.4,
+                       "end_time": 90.0, "snapshot_interval": 3.0}
 
 
 def flank_scene(name: str, params: Params) -> Scene:
