@@ -197,6 +197,11 @@ def main() -> None:
               "sections": args.sections, "field": args.field, "snapshots": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{output}.json").write_text(json.dumps(record, indent=1))
+    if not any(r.get("path_length", 0) > 0 for r in rows):
+        print(f"no snapshot of {run} has a path beyond the pool round its vent, so none is cut "
+              f"across: the lava stayed a pool or a dome over the vent; slice it along the flow "
+              f"with `lava-taichi slice {run}`")
+        return
     plot(rows, results, args.field, output, RESULTS / f"{output}.png")
     print(f"| t (s) | particles | length (m) | width (m) | thickness (d) | channel | tube | "
           f"levee h (m) | levee - core (field) | core, levee speed (m/s) |")
