@@ -55,6 +55,29 @@ def test_an_exploding_particle_stops_the_run_naming_it_and_keeps_the_output(tmp_
     assert (tmp_path / "params.json").is_file()
 
 
+def test_a_particle_off_the_lava_falls_at_g_at_the_dt_of_its_fall():
+    """A particle out of reach of the lava and the floor gains g dt in a step: at a stiff
+    block's 20 s step (under a pool of 1e10 Pa s) three halvings would still leave it
+    24.5 m/s, over the scene's bound, and stop the run. The retry takes the dt its fall allows
+    (Simulation._retry_dt), once."""
+    params = resolve({}, {"particle_diameter": D, "viscosity": 1e10, "max_time_step": 20.0})
+    x = sampling.box((-0.3, -0.15, 0.0), (0.3, 0.15, 0.3), D)
+    lone = [0.0, 0.0, 0.6]  # 0.3 m, three support radii, over the block's top
+    simulation = Simulation(Scene("block", params, np.vstack([x, lone]), planes=[floor()]))
+    record = simulation.step()
+    assert record.rejected_steps == 1
+    fall = simulation.dataset().sel(particle=simulation.dataset().id == len(x))
+    g = params.gravity
+    assert np.allclose(fall.velocity.values[0], [0.0, 0.0, -g * record.dt], rtol=1e-9)
+    reach = simulation.support_radius  # MAX_STEP_DISPLACEMENT = 1 support radius
+    assert record.dt <= np.sqrt(0.5 * reach / g) * (1 + 1e-9)
+    for _ in range(60):  # it lands on the block, and the step grows back
+        record = simulation.step()
+    landed = simulation.dataset().sel(particle=simulation.dataset().id == len(x))
+    assert 0.3 < float(landed.position[0, 2]) < 0.3 + 2 * D
+    assert record.max_speed < 1e-3 and record.dt > 1.0
+
+
 def test_a_non_finite_velocity_is_reported_with_step_and_particle():
     simulation = Simulation(block_scene())
     v = simulation.state.v.to_numpy()

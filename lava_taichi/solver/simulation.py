@@ -60,7 +60,7 @@ from .viscosity import ImplicitViscosity, ViscosityConfig
 
 # Steps between reorderings of the particle state by cell (memory locality: 1.7x at 5e4 particles).
 REORDER_INTERVAL = 16
-MAX_REJECTIONS = 3  # times a step is retried with half the dt (a solver at its cap, a blow-up)
+MAX_REJECTIONS = 3  # times a step is retried with a smaller dt (a solver at its cap, a blow-up)
 DT_GROWTH = 1.2  # the time step grows by at most this factor from one step to the next
 # A step is rejected when a particle would move farther than this many support radii (ten times
 # the CFL target), or faster than SPEED_BOUND_FACTOR times a free fall from the highest point the
@@ -69,6 +69,9 @@ DT_GROWTH = 1.2  # the time step grows by at most this factor from one step to t
 # only the lava's own heights (a terrain's pit or spike that no lava reaches cannot raise it).
 MAX_STEP_DISPLACEMENT = 1.0
 SPEED_BOUND_FACTOR = 2.0
+# A rejected step whose fastest particle gained speed at no more than this many g is a fall
+# or a slide: it is retried at the step its acceleration allows (Simulation._retry_dt).
+FALL_ACCELERATION = 2.0
 # No centre comes closer to a solid than this many lattice layers (boundary.py): a margin for
 # round-off and a terrain's curvature. Half a layer, where a lattice's lowest layer rests, held
 # the dam break's toe up and shortened its front by 1.5 % (d = 0.05 m); a quarter moved it by
@@ -317,8 +320,8 @@ class Simulation:
                 if speed > bound:
                     raise SimulationError(self._blow_up(speed, fastest, bound, dt, rejected))
                 break
-            self.backup.restore(n)  # retry the step with half the dt
-            dt *= 0.5
+            self.backup.restore(n)
+            dt = self._retry_dt(dt, speed, bound, converged)
             rejected += 1
         # after retries that helped, the step grows back from the dt that worked; retries that
         # did not help (a solver at its cap at any dt) leave the step where it was, not grown
@@ -351,6 +354,22 @@ class Simulation:
             unconverged=int(not converged), wall_time=wallclock.perf_counter() - started)
         self.records.append(record)
         return record
+
+    def _retry_dt(self, dt: float, speed: float, bound: float, converged: bool) -> float:
+        """The dt a rejected step is retried at: half of it, unless the attempt's fastest
+        particle is falling. Its acceleration a is the speed it gained over the step (above the
+        previous step's fastest) over dt. Up to FALL_ACCELERATION g it is a fall or a slide,
+        which halving cannot outrun from a dome's 20 s step (g dt = 200 m/s, and 27 m/s after
+        three halvings), so the force criterion (Monaghan 1992, ARA&A 30) sets the retry: the
+        dt that moves it half of MAX_STEP_DISPLACEMENT support radii, sqrt(D r / (2 a)), at no
+        more than half the speed bound, bound / (2 a). A larger kick is a solver's blow-up,
+        retried at half the dt like a solver at its cap."""
+        half = 0.5 * dt
+        acceleration = (speed - self._max_speed) / dt
+        if not converged or not 0.0 < acceleration <= FALL_ACCELERATION * self.params.gravity:
+            return half
+        reach = MAX_STEP_DISPLACEMENT * self.support_radius
+        return min(half, math.sqrt(0.5 * reach / acceleration), 0.5 * bound / acceleration)
 
     def _blow_up(self, speed: float, index: int, bound: float, dt: float, retries: int) -> str:
         """The message that stops a run whose step stays unphysical at every retry."""
