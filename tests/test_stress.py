@@ -56,10 +56,10 @@ def test_an_exploding_particle_stops_the_run_naming_it_and_keeps_the_output(tmp_
 
 
 def test_a_particle_off_the_lava_falls_at_g_at_the_dt_of_its_fall():
-    """A particle out of reach of the lava and the floor gains g dt in a step: at a stiff
-    block's 20 s step (under a pool of 1e10 Pa s) three halvings would still leave it
-    24.5 m/s, over the scene's bound, and stop the run. The retry takes the dt its fall allows
-    (Simulation._retry_dt), once."""
+    """A particle three support radii over a block of 1e10 Pa s gains g dt in a step: at the
+    block's 20 s step three halvings would still leave it 24.5 m/s, over the scene's bound of
+    6.9 m/s, and stop the run. The retry takes the dt its fall allows (Simulation._retry_dt),
+    once."""
     params = resolve({}, {"particle_diameter": D, "viscosity": 1e10, "max_time_step": 20.0})
     x = sampling.box((-0.3, -0.15, 0.0), (0.3, 0.15, 0.3), D)
     lone = [0.0, 0.0, 0.6]  # 0.3 m, three support radii, over the block's top
