@@ -15,9 +15,13 @@ from lava_taichi.solver.simulation import Simulation, SimulationError
 D = 0.05
 
 
+def block_positions():
+    return sampling.box((-0.3, -0.15, 0.0), (0.3, 0.15, 0.3), D)
+
+
 def block_scene(velocity=(0.0, 0.0, 0.0), **overrides):
     params = resolve({}, {"particle_diameter": D, **overrides})
-    x = sampling.box((-0.3, -0.15, 0.0), (0.3, 0.15, 0.3), D)
+    x = block_positions()
     return Scene("block", params, x, np.tile(velocity, (len(x), 1)), planes=[floor()])
 
 
@@ -61,19 +65,21 @@ def test_a_particle_off_the_lava_falls_at_g_at_the_dt_of_its_fall():
     6.9 m/s, and stop the run. The retry takes the dt its fall allows (Simulation._retry_dt),
     once."""
     params = resolve({}, {"particle_diameter": D, "viscosity": 1e10, "max_time_step": 20.0})
-    x = sampling.box((-0.3, -0.15, 0.0), (0.3, 0.15, 0.3), D)
+    x = block_positions()
     lone = [0.0, 0.0, 0.6]  # 0.3 m, three support radii, over the block's top
     simulation = Simulation(Scene("block", params, np.vstack([x, lone]), planes=[floor()]))
     record = simulation.step()
     assert record.rejected_steps == 1
-    fall = simulation.dataset().sel(particle=simulation.dataset().id == len(x))
+    ds = simulation.dataset()
+    fall = ds.sel(particle=ds.id == len(x))
     g = params.gravity
     assert np.allclose(fall.velocity.values[0], [0.0, 0.0, -g * record.dt], rtol=1e-9)
     reach = simulation.support_radius  # MAX_STEP_DISPLACEMENT = 1 support radius
     assert record.dt <= np.sqrt(0.5 * reach / g) * (1 + 1e-9)
     for _ in range(60):  # it lands on the block, and the step grows back
         record = simulation.step()
-    landed = simulation.dataset().sel(particle=simulation.dataset().id == len(x))
+    ds = simulation.dataset()
+    landed = ds.sel(particle=ds.id == len(x))
     assert 0.3 < float(landed.position[0, 2]) < 0.3 + 2 * D
     assert record.max_speed < 1e-3 and record.dt > 1.0
 
