@@ -1,6 +1,7 @@
 """Whole-process wall time of the dam break, lava_taichi against SPLisHSPlasH, and where ours goes.
 
     python benchmarks/startup.py [--diameters 0.05 0.025] [--repeats 3] [--no-reference]
+                                 [--environment NAME=PYTHON ...]
 
 Each repeat runs, one after the other, ``lava-taichi run scenes/dam_break.py`` exactly as a user
 does (its report included: the front against Huppert and the two PNGs) and SPLisHSPlasH 2.19's
@@ -11,6 +12,11 @@ settling and the kernels it compiles), the first step (the step's kernels, loade
 offline cache), the other steps, writing snapshots and checkpoints, and after the run (the
 scene's report, exit). One more run of ours first, with an empty Taichi cache, gives the cold
 start. Medians over the repeats; writes benchmarks/results/startup.json and startup.png.
+
+``--environment NAME=PYTHON`` (repeatable) times ours with that interpreter, each environment in
+turn within every repeat, so that their ratios are side by side. The README's first command
+makes one: ``python -m venv V && V/bin/pip install .`` (no Dask, which only ``[sweep]`` brings);
+the default is this interpreter, ``this``.
 """
 
 from __future__ import annotations
@@ -32,11 +38,11 @@ from lava_taichi.viz.figures import pyplot, save
 PARTS = ("before the runner", "set-up", "first step", "other steps", "writing", "after the run")
 
 
-def run_ours(d: float, env: dict | None = None) -> dict:
+def run_ours(d: float, env: dict | None = None, python: str = sys.executable) -> dict:
     with tempfile.TemporaryDirectory() as out:
         launched = time.time()
         clock = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "lava_taichi.cli", "run", str(SCENE), "--quiet",
+        subprocess.run([python, "-m", "lava_taichi.cli", "run", str(SCENE), "--quiet",
                         "--out", out, "--set", f"particle_diameter={d}"],
                        check=True, env=env, stdout=subprocess.DEVNULL)
         whole = time.perf_counter() - clock
@@ -56,6 +62,13 @@ def run_theirs(d: float) -> dict:
     return {"whole": time.perf_counter() - clock, "stepping": result["wall_time"]}
 
 
+def has_dask(python: str) -> bool:
+    """Whether xarray will import Dask in that environment (it does whenever Dask is installed:
+    at the first Dataset and the first to_netcdf)."""
+    probe = "import importlib.util, sys; sys.exit(importlib.util.find_spec('dask') is None)"
+    return subprocess.run([python, "-c", probe]).returncode == 0
+
+
 def median_parts(runs: list[dict]) -> dict:
     return {name: statistics.median(r["parts"][name] for r in runs) for name in PARTS}
 
@@ -65,7 +78,7 @@ def plot(rows: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(8, 1.2 + 0.9 * len(rows)))
     labels = []
     for k, row in enumerate(rows):
-        labels.append(f"d = {row['particle_diameter']:g} m")
+        labels.append(f"d = {row['particle_diameter']:g} m, {row['environment']}")
         left = 0.0
         for name, colour in zip(PARTS, plt.cm.tab10.colors):
             width = row["ours"]["parts"][name]
@@ -88,38 +101,50 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-reference", action="store_true", help="time lava_taichi only")
     parser.add_argument("--output", default="startup", help="result file stem")
+    parser.add_argument("--environment", action="append", default=[], metavar="NAME=PYTHON",
+                        help="time ours with this interpreter (repeatable); default: this one")
     args = parser.parse_args()
+    environments = dict(e.split("=", 1) for e in args.environment) or {"this": sys.executable}
+    first = next(iter(environments.values()))
     with tempfile.TemporaryDirectory() as cache:
-        cold = run_ours(args.diameters[0], dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=cache))
+        cold = run_ours(args.diameters[0], dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=cache),
+                        first)
     rows = []
     for d in args.diameters:
-        ours, theirs = [], []
+        ours = {name: [] for name in environments}
+        theirs = []
         for _ in range(args.repeats):
-            ours.append(run_ours(d))
+            for name, python in environments.items():
+                ours[name].append(run_ours(d, python=python))
             if not args.no_reference:
                 theirs.append(run_theirs(d))
-            print(f"d = {d:g}: ours {ours[-1]['whole']:.2f} s"
+            print(f"d = {d:g}: " + ", ".join(f"ours ({name}) {runs[-1]['whole']:.2f} s"
+                                             for name, runs in ours.items())
                   + (f", SPLisHSPlasH {theirs[-1]['whole']:.2f} s" if theirs else ""), flush=True)
-        row = {"particle_diameter": d, "repeats": args.repeats,
-               "ours": {"whole": statistics.median(r["whole"] for r in ours),
-                        "whole_each": [r["whole"] for r in ours], "parts": median_parts(ours),
-                        "time_to_first_step": statistics.median(r["time_to_first_step"]
-                                                                for r in ours)}}
-        if theirs:
-            row["reference"] = {"whole": statistics.median(r["whole"] for r in theirs),
-                                "whole_each": [r["whole"] for r in theirs],
-                                "stepping": statistics.median(r["stepping"] for r in theirs)}
-            row["ratio"] = row["ours"]["whole"] / row["reference"]["whole"]
-        rows.append(row)
+        for name, runs in ours.items():
+            row = {"particle_diameter": d, "repeats": args.repeats, "environment": name,
+                   "python": environments[name], "dask": has_dask(environments[name]),
+                   "ours": {"whole": statistics.median(r["whole"] for r in runs),
+                            "whole_each": [r["whole"] for r in runs], "parts": median_parts(runs),
+                            "time_to_first_step": statistics.median(r["time_to_first_step"]
+                                                                    for r in runs)}}
+            if theirs:
+                row["reference"] = {"whole": statistics.median(r["whole"] for r in theirs),
+                                    "whole_each": [r["whole"] for r in theirs],
+                                    "stepping": statistics.median(r["stepping"] for r in theirs)}
+                row["ratio"] = row["ours"]["whole"] / row["reference"]["whole"]
+                row["ratio_each"] = [a["whole"] / b["whole"] for a, b in zip(runs, theirs)]
+            rows.append(row)
     result = {"cold_cache": cold, "rows": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{args.output}.json").write_text(json.dumps(result, indent=2))
     plot(rows, RESULTS / f"{args.output}.png")
-    print("| d (m) | " + " | ".join(PARTS) + " | whole process | SPLisHSPlasH | ratio |")
-    print("|---" * (len(PARTS) + 4) + "|")
+    print("| d (m) | environment | " + " | ".join(PARTS) + " | whole process | SPLisHSPlasH | ratio |")
+    print("|---" * (len(PARTS) + 5) + "|")
     for row in rows:
         ref = row.get("reference")
-        print(f"| {row['particle_diameter']:g} | "
+        print(f"| {row['particle_diameter']:g} | {row['environment']}"
+              f"{' (Dask installed)' if row['dask'] else ''} | "
               + " | ".join(f"{row['ours']['parts'][name]:.2f}" for name in PARTS)
               + f" | {row['ours']['whole']:.2f} | "
               + (f"{ref['whole']:.2f} | {row['ratio']:.2f} |" if ref else "– | – |"))

@@ -440,8 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "in their own collection surface.pvd beside run.pvd (the particles)")
     export.set_defaults(handler=_export)
 
-    sweep = _command(commands, "sweep", "run a parameter study of one scene on Dask, one run "
-                     "folder per point, with a summary", (
+    sweep = _command(commands, "sweep", "run a parameter study of one scene on Dask (pip install "
+                     "'lava_taichi[sweep]'), one run folder per point, with a summary", (
                          "lava-taichi sweep scenes/vent_on_plane.py --grid viscosity=1e2,1e3,1e4 "
                          "--out runs/sweep",
                          "lava-taichi sweep study.toml --out runs/study"))

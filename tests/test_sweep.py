@@ -143,3 +143,16 @@ def test_sweep_file_and_bad_studies(tmp_path):
     other = sweep_spec.from_command_line(POOL, ["viscosity=1,2"], [], [], None)
     with pytest.raises(RunDirectoryError, match="another study"):
         Study(tmp_path / "a", other)
+
+
+def test_without_dask_a_sweep_says_how_to_install_it_and_writes_nothing(tmp_path, monkeypatch,
+                                                                       capsys):
+    import importlib.util
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "distributed" else find_spec(name, *a))
+    out = tmp_path / "sweep"
+    assert sweep(POOL, "--grid", "viscosity=1e5,1e6", "--out", str(out), *TINY) != 0
+    assert "pip install 'lava_taichi[sweep]'" in capsys.readouterr().err
+    assert not out.exists()

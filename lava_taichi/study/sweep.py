@@ -19,6 +19,7 @@ not fight over the cores.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import os
@@ -137,6 +138,9 @@ def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
           cores_per_run: int | None = None, retry_failed: bool = False,
           progress: bool = True) -> Study:
     """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study."""
+    if importlib.util.find_spec("distributed") is None:
+        raise UsageError("a sweep runs its runs on Dask, which is not installed here: "
+                         "pip install 'lava_taichi[sweep]' (Dask's distributed)")
     cores = os.cpu_count() or 1
     if cores_per_run is not None and scheduler is not None:
         raise UsageError("--cores-per-run sizes the LocalCluster; with --scheduler the cluster's "
