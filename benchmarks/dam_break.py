@@ -56,17 +56,24 @@ def one_run(d: float, overrides: dict, label: str) -> dict:
     simulation.run(params.end_time)
     records = simulation.records
     stepping = sum(r.wall_time for r in records[1:])
-    profile = huppert.measure(simulation.positions(), simulation.time, d, params.density,
+    positions = simulation.positions()
+    profile = huppert.measure(positions, simulation.time, d, params.density,
                               params.viscosity, params.gravity, params.annulus_width)
+    radial = np.sort(np.hypot(positions[:, 0], positions[:, 1]))[::-1]
     return {
         "code": label, "particle_diameter": d, "particles": simulation.particle_count,
-        "steps": simulation.steps, "wall_time": stepping, "first_step": records[0].wall_time,
+        "steps": simulation.steps, "time": simulation.time,
+        "wall_time": stepping, "first_step": records[0].wall_time,
         "time_per_step": stepping / (len(records) - 1),
         "time_per_simulated_second": stepping / (simulation.time - records[0].time),
         "iterations": {name: float(np.mean([getattr(r, f"{name}_iterations") for r in records]))
                        for name in ("divergence", "viscosity", "balance", "density")},
         "front_error": profile.front_error, "profile_error": profile.profile_error,
-        "settings": {k: params[k] for k in ("max_time_step", "density_tolerance",
+        # the rim against the bulk: the 10th and 100th outermost particles, the 99th percentile
+        "rank_10_error": radial[9] / profile.front_analytic - 1,
+        "rank_100_error": radial[99] / profile.front_analytic - 1,
+        "percentile_99_error": np.percentile(radial, 99) / profile.front_analytic - 1,
+        "settings": {k: params[k] for k in ("max_time_step", "cfl_number", "density_tolerance",
                                              "divergence_tolerance", "viscosity_tolerance",
                                              "boundary_viscosity", "particle_lattice")},
     }
