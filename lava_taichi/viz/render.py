@@ -193,6 +193,13 @@ def lava_points(ds: xr.Dataset, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
     return positions, values
 
 
+def scalar_bar(title: str) -> dict:
+    """The colour bar's settings: horizontal, black on a white box, so that its title and labels
+    stay legible where the lava under them is dark (a top view fills the frame with lava)."""
+    return {"title": title, "color": "black", "vertical": False, "fmt": "%.3g",
+            "background_color": "white", "fill": True}
+
+
 def add_lava(plotter, pv, positions: np.ndarray, values: np.ndarray, frame: Frame,
              points: str = "gaussian", name: str | None = None):
     """The particles as spheres coloured by the frame's field; ``name`` replaces an earlier
@@ -208,8 +215,7 @@ def add_lava(plotter, pv, positions: np.ndarray, values: np.ndarray, frame: Fram
         {"style": "points", "point_size": frame.point_pixels()}
     actor = plotter.add_mesh(cloud, scalars=label, render_points_as_spheres=True, cmap=cmap,
                              clim=frame.clim, name=name, **style,
-                             scalar_bar_args={"title": label, "color": "black",
-                                              "vertical": False, "fmt": "%.3g"})
+                             scalar_bar_args=scalar_bar(label))
     if points == "gaussian":
         actor.mapper.scale_factor = 0.5 * frame.particle_diameter
     return actor
@@ -238,8 +244,7 @@ def add_surface(plotter, surface, frame: Frame, name: str | None = None) -> None
             return
     plotter.add_mesh(surface, scalars=label, cmap=cmap, clim=frame.clim, smooth_shading=True,
                      name=name, show_scalar_bar=plane is None,
-                     scalar_bar_args={"title": label, "color": "black", "vertical": False,
-                                      "fmt": "%.3g"})
+                     scalar_bar_args=scalar_bar(label))
 
 
 def build_plotter(ds: xr.Dataset, frame: Frame, off_screen: bool = True,
