@@ -65,3 +65,19 @@ def test_the_command_line_prints_a_users_mistake_in_one_line_and_lets_bugs_throu
     else:
         assert cli.main(["parameters"]) == status
         assert capsys.readouterr().err == "lava-taichi: error: this went wrong\n"
+
+
+def test_only_the_sweep_needs_dask():
+    """Dask is the ``sweep`` extra: where it is installed, xarray imports dask.array and
+    dask.distributed at a run's first Dataset and first to_netcdf (0.42 s of the dam break's
+    5.8 s), so the plain install must not bring it and no folder but the study's imports it."""
+    import tomllib
+
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["project"]
+    names = [d.split(">")[0].split("=")[0].split("[")[0].strip() for d in project["dependencies"]]
+    assert not {"dask", "distributed"} & set(names)
+    assert any(d.startswith("distributed") for d in project["optional-dependencies"]["sweep"])
+    for path in PACKAGE.rglob("*.py"):
+        if path.parent.name != "study":
+            dask = {m for m in imported_modules(path) if m.split(".")[0] in ("dask", "distributed")}
+            assert not dask, f"{path.relative_to(PACKAGE)} imports {sorted(dask)}"
