@@ -69,9 +69,11 @@ def one_run(d: float, overrides: dict, label: str) -> dict:
         "iterations": {name: float(np.mean([getattr(r, f"{name}_iterations") for r in records]))
                        for name in ("divergence", "viscosity", "balance", "density")},
         "front_error": profile.front_error, "profile_error": profile.profile_error,
-        # the rim against the bulk: the 10th and 100th outermost particles, the 99th percentile
-        "rank_10_error": radial[9] / profile.front_analytic - 1,
-        "rank_100_error": radial[99] / profile.front_analytic - 1,
+        # the rim against the bulk: the 10th and 100th outermost particles (the innermost where
+        # there are fewer) and the 99th percentile (the 7th outermost at d = 0.1 m, the 62nd at
+        # 0.05 m, the 498th at 0.025 m)
+        "rank_10_error": radial[min(9, len(radial) - 1)] / profile.front_analytic - 1,
+        "rank_100_error": radial[min(99, len(radial) - 1)] / profile.front_analytic - 1,
         "percentile_99_error": np.percentile(radial, 99) / profile.front_analytic - 1,
         "settings": {k: params[k] for k in ("max_time_step", "cfl_number", "density_tolerance",
                                              "divergence_tolerance", "viscosity_tolerance",

@@ -14,9 +14,11 @@ scene's report, exit). One more run of ours first, with an empty Taichi cache, g
 start. Medians over the repeats; writes benchmarks/results/startup.json and startup.png.
 
 ``--environment NAME=PYTHON`` (repeatable) times ours with that interpreter, each environment in
-turn within every repeat, so that their ratios are side by side. The README's first command
-makes one: ``python -m venv V && V/bin/pip install .`` (no Dask, which only ``[sweep]`` brings);
-the default is this interpreter, ``this``.
+turn within every repeat (the order reversed every other repeat), so that their ratios are side
+by side. Each runs ``PYTHON -m lava_taichi.cli`` in the checkout, so all run this source with
+their own libraries. The README's first command makes one: ``python -m venv V && V/bin/pip
+install .`` (no Dask, which only ``[sweep]`` brings); the default is this interpreter, ``this``.
+The cold-cache run uses the first environment.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ def run_ours(d: float, env: dict | None = None, python: str = sys.executable) ->
         clock = time.perf_counter()
         subprocess.run([python, "-m", "lava_taichi.cli", "run", str(SCENE), "--quiet",
                         "--out", out, "--set", f"particle_diameter={d}"],
-                       check=True, env=env, stdout=subprocess.DEVNULL)
+                       check=True, env=env, stdout=subprocess.DEVNULL, cwd=SCENE.parents[1])
         whole = time.perf_counter() - clock
         ended = launched + whole
         timing = json.loads((Path(out) / "run.json").read_text())["timing"]
@@ -104,17 +106,21 @@ def main() -> None:
     parser.add_argument("--environment", action="append", default=[], metavar="NAME=PYTHON",
                         help="time ours with this interpreter (repeatable); default: this one")
     args = parser.parse_args()
+    if any("=" not in e for e in args.environment):
+        parser.error("--environment takes NAME=PYTHON, e.g. readme=/tmp/venv/bin/python")
     environments = dict(e.split("=", 1) for e in args.environment) or {"this": sys.executable}
-    first = next(iter(environments.values()))
+    first = next(iter(environments))
     with tempfile.TemporaryDirectory() as cache:
         cold = run_ours(args.diameters[0], dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=cache),
-                        first)
+                        environments[first])
+    cold["environment"] = first
     rows = []
     for d in args.diameters:
         ours = {name: [] for name in environments}
         theirs = []
-        for _ in range(args.repeats):
-            for name, python in environments.items():
+        for repeat in range(args.repeats):
+            order = list(environments.items())
+            for name, python in order[::-1] if repeat % 2 else order:
                 ours[name].append(run_ours(d, python=python))
             if not args.no_reference:
                 theirs.append(run_theirs(d))

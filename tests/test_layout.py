@@ -69,13 +69,16 @@ def test_the_command_line_prints_a_users_mistake_in_one_line_and_lets_bugs_throu
 
 def test_only_the_sweep_needs_dask():
     """Dask is the ``sweep`` extra: where it is installed, xarray imports dask.array and
-    dask.distributed at a run's first Dataset and first to_netcdf (0.42 s of the dam break's
-    5.8 s), so the plain install must not bring it and no folder but the study's imports it."""
+    dask.distributed at a run's first Dataset and first to_netcdf (0.42 s of a dam break that
+    takes 5.8 s without it), so the plain install must not bring it and no folder but the
+    study's imports it."""
     import tomllib
 
+    from packaging.requirements import Requirement
+
     project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["project"]
-    names = [d.split(">")[0].split("=")[0].split("[")[0].strip() for d in project["dependencies"]]
-    assert not {"dask", "distributed"} & set(names)
+    names = {Requirement(d).name for d in project["dependencies"]}
+    assert not {"dask", "distributed"} & names
     assert any(d.startswith("distributed") for d in project["optional-dependencies"]["sweep"])
     for path in PACKAGE.rglob("*.py"):
         if path.parent.name != "study":

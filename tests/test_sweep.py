@@ -151,7 +151,8 @@ def test_without_dask_a_sweep_says_how_to_install_it_and_writes_nothing(tmp_path
 
     find_spec = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec",
-                        lambda name, *a: None if name == "distributed" else find_spec(name, *a))
+                        lambda name, *a, **k: None if name == "distributed"
+                        else find_spec(name, *a, **k))
     out = tmp_path / "sweep"
     assert sweep(POOL, "--grid", "viscosity=1e5,1e6", "--out", str(out), *TINY) != 0
     assert "pip install 'lava_taichi[sweep]'" in capsys.readouterr().err

@@ -140,7 +140,8 @@ def sweep(spec: SweepSpec, out: str | Path, scheduler: str | None = None,
     """Run every unfinished run of ``spec`` into ``out`` and write the summary; return the Study."""
     if importlib.util.find_spec("distributed") is None:
         raise UsageError("a sweep runs its runs on Dask, which is not installed here: "
-                         "pip install 'lava_taichi[sweep]' (Dask's distributed)")
+                         "pip install 'lava_taichi[sweep]' (from a checkout: pip install "
+                         "'.[sweep]')")
     cores = os.cpu_count() or 1
     if cores_per_run is not None and scheduler is not None:
         raise UsageError("--cores-per-run sizes the LocalCluster; with --scheduler the cluster's "
