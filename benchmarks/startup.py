@@ -114,6 +114,7 @@ def main() -> None:
         cold = run_ours(args.diameters[0], dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=cache),
                         environments[first])
     cold["environment"] = first
+    dask = {name: has_dask(python) for name, python in environments.items()}
     rows = []
     for d in args.diameters:
         ours = {name: [] for name in environments}
@@ -127,18 +128,19 @@ def main() -> None:
             print(f"d = {d:g}: " + ", ".join(f"ours ({name}) {runs[-1]['whole']:.2f} s"
                                              for name, runs in ours.items())
                   + (f", SPLisHSPlasH {theirs[-1]['whole']:.2f} s" if theirs else ""), flush=True)
+        reference = {"whole": statistics.median(r["whole"] for r in theirs),
+                     "whole_each": [r["whole"] for r in theirs],
+                     "stepping": statistics.median(r["stepping"] for r in theirs)} if theirs else None
         for name, runs in ours.items():
             row = {"particle_diameter": d, "repeats": args.repeats, "environment": name,
-                   "python": environments[name], "dask": has_dask(environments[name]),
+                   "python": environments[name], "dask": dask[name],
                    "ours": {"whole": statistics.median(r["whole"] for r in runs),
                             "whole_each": [r["whole"] for r in runs], "parts": median_parts(runs),
                             "time_to_first_step": statistics.median(r["time_to_first_step"]
                                                                     for r in runs)}}
-            if theirs:
-                row["reference"] = {"whole": statistics.median(r["whole"] for r in theirs),
-                                    "whole_each": [r["whole"] for r in theirs],
-                                    "stepping": statistics.median(r["stepping"] for r in theirs)}
-                row["ratio"] = row["ours"]["whole"] / row["reference"]["whole"]
+            if reference:
+                row["reference"] = reference
+                row["ratio"] = row["ours"]["whole"] / reference["whole"]
                 row["ratio_each"] = [a["whole"] / b["whole"] for a, b in zip(runs, theirs)]
             rows.append(row)
     result = {"cold_cache": cold, "rows": rows}
