@@ -152,7 +152,7 @@ KERNEL_ROLES = {
     "remember_start": "viscosity: first guess", "_finish": "viscosity: first guess",
     "_density_chunk": "density: iterations", "_warm_start": "density: warm start",
     "_divergence_chunk": "divergence: iterations",
-    "compute_density_and_factor": "density and factors", "compute": "solid terms",
+    "_density_and_factor": "density and factors", "compute": "solid terms",
     "_build": "neighbours: lists", "_count_and_sum": "neighbours: sort",
     "_scatter": "neighbours: sort", "_permute": "neighbours: reorder the state",
     "_identity": "neighbours: reorder the state",

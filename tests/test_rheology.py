@@ -34,7 +34,7 @@ def crystal_viscosities(simulation, phi):
     n = simulation.state.n
     values = np.resize(np.asarray(phi, dtype=float), n)
     simulation.rheology.phi.from_numpy(np.pad(values, (0, simulation.state.capacity - n)))
-    simulation.rheology._set_viscosity(0, n)
+    simulation.rheology._set_viscosity(0, n, False)
     return simulation.state.to_numpy(simulation.state.mu)[: len(phi)]
 
 

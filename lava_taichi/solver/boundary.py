@@ -36,6 +36,7 @@ import taichi as ti
 
 from ..setup.solids import Plane, plane_groups
 from .halfspace import CORNER_SIZE, TABLE_SIZE, WEDGE_SIZE, corner_tables, tables, wedge_tables
+from .threads import serial_for
 
 PENETRATION_TOLERANCE = 1e-3  # of the contact distance: deeper is a leak, counted in pushed_out
 
@@ -187,10 +188,15 @@ class Boundary:
                     + (4.0 * g_n - 2.0 * g_t) * normal.outer_product(normal))
         return v, slope * normal, friction
 
+    def compute(self, n: int) -> None:
+        """Every particle's solid terms (psi, grad, friction) at its present position."""
+        self._compute(n, serial_for(n))
+
     @ti.kernel
-    def compute(self, n: ti.i32):
+    def _compute(self, n: ti.i32, serial: ti.template()):
         x = ti.static(self.state.x)
         r = self.support_radius
+        ti.loop_config(serialize=serial)
         for i in range(n):
             psi = 0.0
             grad = ti.Vector([0.0, 0.0, 0.0])

@@ -40,6 +40,7 @@ import taichi as ti
 from ..discretization import ITERATIONS_PER_LAUNCH, particle_mass, support_radius
 from ..parameters import FromParams
 from .sph_kernel import W
+from .threads import serial_for
 
 WARM_START_FACTOR = 0.5  # of the previous pressure (see the module docstring)
 OVER_RELAXATION = 1.5  # of the density iterations after the first (see the module docstring)
@@ -114,11 +115,12 @@ class DFSPH:
 
     # --- density and factor -----------------------------------------------------------------
     @ti.kernel
-    def compute_density_and_factor(self, n: ti.i32):
+    def _density_and_factor(self, n: ti.i32, serial: ti.template()):
         x = ti.static(self.state.x)
         self.excess_sum[None] = 0.0
         self.excess_max[None] = 0.0
         self.divergence_sum[None] = 0.0
+        ti.loop_config(serialize=serial)
         for i in range(n):
             xi = x[i]
             vi = self.state.v[i]
@@ -146,14 +148,16 @@ class DFSPH:
 
     # --- warm start of the density solve --------------------------------------------------
     @ti.kernel
-    def _warm_start(self, n: ti.i32, dt: float):
+    def _warm_start(self, n: ti.i32, dt: float, serial: ti.template()):
         """Start from WARM_START_FACTOR times the previous pressure, only where the fluid is
         about to compress, so a warm start never pushes apart a free surface or an expanding
         region (as SPLisHSPlasH)."""
+        ti.loop_config(serialize=serial)
         for i in range(n):  # density_rate reads velocities only: P may be set in this pass
             compressing = self.state.rho[i] + dt * self.density_rate(i) > self.rho0
             keep = compressing and not self.state.is_held(i)
             self.pressure[i] = WARM_START_FACTOR * self.pressure[i] if keep else 0.0
+        ti.loop_config(serialize=serial)
         for i in range(n):  # a pass of its own: every neighbour's P is set before it is read
             self.correct_velocity(i, self.pressure, dt)
 
@@ -165,9 +169,11 @@ class DFSPH:
 
     # --- divergence-free solver -------------------------------------------------------------
     @ti.kernel
-    def _divergence_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32):
+    def _divergence_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32,
+                          serial: ti.template()):
         for _ in ti.static(range(CHUNK)):
             self.error_sum[None] = 0.0
+            ti.loop_config(serialize=serial)
             for i in range(n):
                 if self.active[None]:
                     rate = ti.max(self.density_rate(i), 0.0)
@@ -179,6 +185,7 @@ class DFSPH:
                 if self.error_sum[None] * dt <= tolerance_sum or \
                         self.iterations[None] >= max_iterations:
                     self.active[None] = 0
+            ti.loop_config(serialize=serial)
             for i in range(n):
                 if self.active[None]:
                     self.correct_velocity(i, self.increment, 1.0)
@@ -199,10 +206,12 @@ class DFSPH:
 
     # --- constant-density solver ------------------------------------------------------------
     @ti.kernel
-    def _density_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32):
+    def _density_chunk(self, n: ti.i32, dt: float, tolerance_sum: ti.f64, max_iterations: ti.i32,
+                       serial: ti.template()):
         for _ in ti.static(range(CHUNK)):
             self.error_sum[None] = 0.0
             relaxation = 1.0 if self.iterations[None] == 0 else OVER_RELAXATION
+            ti.loop_config(serialize=serial)
             for i in range(n):
                 if self.active[None]:
                     excess = ti.max(self.state.rho[i] + dt * self.density_rate(i) - self.rho0, 0.0)
@@ -213,6 +222,7 @@ class DFSPH:
             if self.active[None]:
                 if self.error_sum[None] <= tolerance_sum or self.iterations[None] >= max_iterations:
                     self.active[None] = 0
+            ti.loop_config(serialize=serial)
             for i in range(n):
                 if self.active[None]:
                     self.correct_velocity(i, self.increment, dt)
@@ -223,7 +233,11 @@ class DFSPH:
     def warm_start_density(self, n: int, dt: float) -> None:
         """Apply WARM_START_FACTOR times the previous pressure (where compressing), before the
         iterations."""
-        self._warm_start(n, dt)
+        self._warm_start(n, dt, serial_for(n))
+
+    def compute_density_and_factor(self, n: int) -> None:
+        """Densities, DFSPH factors and the divergence and compression the step starts from."""
+        self._density_and_factor(n, serial_for(n))
 
     def solve_density(self, n: int, dt: float, tolerance: float | None = None) -> tuple[int, bool]:
         """Iterate the constant-density solve (after ``warm_start_density``) until the mean
@@ -238,8 +252,9 @@ class DFSPH:
         self.active[None] = 1
         self.iterations[None] = 0
         tolerance_sum = tolerance * self.rho0 * max(n, 1)
+        serial = serial_for(n)
         for _ in range(max_iterations // CHUNK + 2):
-            chunk(n, dt, tolerance_sum, max_iterations)
+            chunk(n, dt, tolerance_sum, max_iterations, serial)
             if not self.active[None]:
                 break
         return int(self.iterations[None])

@@ -7,6 +7,7 @@ for the blow-up guard); and the displacement that settles the initial state."""
 import math
 
 import taichi as ti
+from .threads import serial_for
 
 
 @ti.data_oriented
@@ -36,10 +37,11 @@ class Motion:
         self.bottom = ti.field(ti.f64, ())
 
     @ti.kernel
-    def _advect_and_measure(self, n: ti.i32, dt: float, t: float):
+    def _advect_and_measure(self, n: ti.i32, dt: float, t: float, serial: ti.template()):
         x_min, x_max, y_min, y_max, z_min = ti.static(self.domain)
         self.left[None] = 0
         self.below[None] = 0
+        ti.loop_config(serialize=serial)
         for i in range(n):
             if not self.state.is_held(i):
                 self.boundary.limit_approach(i, dt)
@@ -62,6 +64,7 @@ class Motion:
         self.max_speed[None] = 0.0
         self.kinetic_energy[None] = 0.0
         self.bad[None] = n
+        ti.loop_config(serialize=serial)
         for i in range(n):
             v2 = ti.cast(self.state.v[i].norm_sqr(), ti.f64)
             ti.atomic_max(self.max_speed[None], v2)
@@ -86,23 +89,25 @@ class Motion:
         first particle with a non-finite position or velocity or -1, particles that left the
         domain, of those the ones that left under its floor). Particles that left are marked
         with alive = 0 and dropped by the next sort."""
-        self._advect_and_measure(n, dt, t)
+        self._advect_and_measure(n, dt, t, serial_for(n))
         bad = int(self.bad[None])
         return (float(self.max_speed[None]), float(self.kinetic_energy[None]),
                 -1 if bad >= n else bad, int(self.left[None]), int(self.below[None]))
 
     @ti.kernel
-    def _fastest(self, n: ti.i32):
+    def _fastest(self, n: ti.i32, serial: ti.template()):
         up = ti.Vector(self.up)
         self.fastest_speed[None] = 0.0
         self.top[None] = -math.inf
         self.bottom[None] = math.inf
+        ti.loop_config(serialize=serial)
         for i in range(n):
             ti.atomic_max(self.fastest_speed[None], ti.cast(self.state.v[i].norm(), ti.f64))
             height = ti.cast(self.state.x[i].dot(up), ti.f64)
             ti.atomic_max(self.top[None], height)
             ti.atomic_min(self.bottom[None], height)
         self.fastest_index[None] = n
+        ti.loop_config(serialize=serial)
         for i in range(n):
             if ti.cast(self.state.v[i].norm(), ti.f64) >= self.fastest_speed[None]:
                 ti.atomic_min(self.fastest_index[None], i)
@@ -111,14 +116,21 @@ class Motion:
         """(largest speed, index of a particle that has it, height of the highest and of the
         lowest particle along the vertical) before the particles move: what a step is about
         to do."""
-        self._fastest(n)
+        self._fastest(n, serial_for(n))
         return (float(self.fastest_speed[None]), int(self.fastest_index[None]),
                 float(self.top[None]), float(self.bottom[None]))
 
-    @ti.kernel
-    def displace(self, n: ti.i32, dt: float):
+    def displace(self, n: int, dt: float) -> None:
         """x += dt v with the approach to solids limited, and nothing else: no time passes, no
         particle is released or removed (the settling of the initial state, simulation.py)."""
+        self._displace(n, dt, serial_for(n))
+
+    def add_gravity(self, n: int, dt: float) -> None:
+        self._add_gravity(n, dt, serial_for(n))
+
+    @ti.kernel
+    def _displace(self, n: ti.i32, dt: float, serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(n):
             if not self.state.is_held(i):
                 self.boundary.limit_approach(i, dt)
@@ -127,8 +139,9 @@ class Motion:
                 self.boundary.push_out(i)
 
     @ti.kernel
-    def add_gravity(self, n: ti.i32, dt: float):
+    def _add_gravity(self, n: ti.i32, dt: float, serial: ti.template()):
         g = ti.Vector(self.gravity)
+        ti.loop_config(serialize=serial)
         for i in range(n):
             if not self.state.is_held(i):
                 self.state.v[i] += dt * g

@@ -24,6 +24,7 @@ What the layout and the lists were measured against: docs/design/neighbours.md.
 import taichi as ti
 
 from .sph_kernel import slope
+from .threads import serial_for
 
 _BLOCK = 1024  # block length of the two-level prefix sum
 
@@ -119,27 +120,30 @@ class NeighbourGrid:
         """Fill ``order`` (new index -> old index) so that particles are grouped by bucket, the
         particles with ``alive[i] == 0`` last; return how many are alive."""
         size = self.table_size(n)
-        self._count_and_sum(x, alive, n, size - 1, size)
-        self._scatter(n, size)
+        serial = serial_for(n)
+        self._count_and_sum(x, alive, n, size - 1, size, serial)
+        self._scatter(n, size, serial)
         return int(self.bucket_start[size])
 
     def forget_order(self, n: int) -> None:
         """The state was permuted by ``order``: sorted slots are now particle indices."""
-        _identity(self.order, n)
+        _identity(self.order, n, serial_for(n))
 
     def build(self, x, n: int) -> int:
         """List the neighbours of the (already reordered) particles; return the largest count."""
         size = self.table_size(n)
-        self._build(x, n, size - 1, self.support_radius)
+        self._build(x, n, size - 1, self.support_radius, serial_for(n))
         return int(self.most_found[None])
 
     @ti.kernel
     def _count_and_sum(self, x: ti.template(), alive: ti.template(), n: ti.i32, mask: ti.i32,
-                       size: ti.i32):
+                       size: ti.i32, serial: ti.template()):
         """Count particles per bucket (removed ones in an extra last bucket), then a two-level
         exclusive prefix sum of the counts."""
+        ti.loop_config(serialize=serial)
         for k in range(size + 1):
             self.bucket_count[k] = 0
+        ti.loop_config(serialize=serial)
         for i in range(n):
             cell = self.cell_of(x[i])
             b = bucket_of(hash_of(cell), mask) if alive[i] else size
@@ -147,6 +151,7 @@ class NeighbourGrid:
             self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
         entries = size + 1
         blocks = (entries + _BLOCK - 1) // _BLOCK
+        ti.loop_config(serialize=serial)
         for b in range(blocks):
             total = 0
             for k in range(b * _BLOCK, ti.min((b + 1) * _BLOCK, entries)):
@@ -154,6 +159,7 @@ class NeighbourGrid:
                 self.bucket_start[k] = total
                 total += c
             self.block_sum[b] = total
+        ti.loop_config(serialize=serial)
         for _ in range(1):
             running = 0
             for b in range(blocks):
@@ -161,15 +167,18 @@ class NeighbourGrid:
                 self.block_sum[b] = running
                 running += s
             self.bucket_start[entries] = running
+        ti.loop_config(serialize=serial)
         for k in range(entries):
             self.bucket_start[k] += self.block_sum[k // _BLOCK]
 
     @ti.kernel
-    def _scatter(self, n: ti.i32, size: ti.i32):
+    def _scatter(self, n: ti.i32, size: ti.i32, serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(n):
             slot = self.bucket_start[self.bucket[i]] + self.rank[i]
             self.order[slot] = i
         # Atomic ranks depend on thread timing; restore the previous order inside each bucket.
+        ti.loop_config(serialize=serial)
         for b in range(size):
             lo = self.bucket_start[b]
             hi = self.bucket_start[b + 1]
@@ -182,10 +191,11 @@ class NeighbourGrid:
                 self.order[m + 1] = value
 
     @ti.kernel
-    def _build(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64):
+    def _build(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64, serial: ti.template()):
         self.most_found[None] = 0
         inv_r = 1.0 / r
         r2 = r * r
+        ti.loop_config(serialize=serial)
         for i in range(n):
             xi = x[i]
             home = self.cell_of(xi)
@@ -207,6 +217,7 @@ class NeighbourGrid:
 
 
 @ti.kernel
-def _identity(order: ti.template(), n: ti.i32):
+def _identity(order: ti.template(), n: ti.i32, serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for k in range(n):
         order[k] = k

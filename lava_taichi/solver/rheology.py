@@ -20,6 +20,8 @@ import math
 import numpy as np
 import taichi as ti
 
+from .threads import serial_for
+
 
 def costa_viscosity(phi, viscosity, phi_star=0.384, delta=7.24, gamma=5.76, xi=4.63e-4, b=2.5):
     """Paper eq. 11 in NumPy (math.erf), for analysis, plots and tests."""
@@ -106,8 +108,9 @@ class Rheology:
         return mu
 
     @ti.kernel
-    def _set_viscosity(self, start: ti.i32, n: ti.i32):
+    def _set_viscosity(self, start: ti.i32, n: ti.i32, serial: ti.template()):
         self.capped[None] = 0
+        ti.loop_config(serialize=serial)
         for i in range(start, n):
             mu = self.viscosity_of(i)
             if mu >= self.max_viscosity:
@@ -116,7 +119,8 @@ class Rheology:
             self.state.mu[i] = mu
 
     @ti.kernel
-    def _initialize(self, start: ti.i32, n: ti.i32):
+    def _initialize(self, start: ti.i32, n: ti.i32, serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(start, n):
             if ti.static(self.law in ("age", "crystal")):
                 self.age[i] = 0.0
@@ -124,7 +128,8 @@ class Rheology:
                 self.phi[i] = self.phi_initial
 
     @ti.kernel
-    def _advance(self, n: ti.i32, dt: float):
+    def _advance(self, n: ti.i32, dt: float, serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(n):
             self.age[i] += dt
             if ti.static(self.law == "crystal"):
@@ -133,14 +138,16 @@ class Rheology:
 
     def initialize(self, start: int, n: int) -> None:
         """New particles [start, n): age 0, initial crystal fraction, their viscosity."""
+        serial = serial_for(n - start)
         if self.evolves:
-            self._initialize(start, n)
-        self._set_viscosity(start, n)
+            self._initialize(start, n, serial)
+        self._set_viscosity(start, n, serial)
 
     def advance(self, n: int, dt: float) -> int:
         """Age and crystallize every particle by dt and update the viscosity; particles capped."""
         if not self.evolves:
             return 0
-        self._advance(n, dt)
-        self._set_viscosity(0, n)
+        serial = serial_for(n)
+        self._advance(n, dt, serial)
+        self._set_viscosity(0, n, serial)
         return int(self.capped[None])

@@ -16,6 +16,7 @@ import numpy as np
 import taichi as ti
 
 from ..errors import SimulationError
+from .threads import serial_for
 
 
 @dataclass(frozen=True)
@@ -67,9 +68,14 @@ class ParticleState:
             result = self.held[i] == 1
         return result
 
-    @ti.kernel
-    def hold(self, start: ti.i32, stop: ti.i32, until: float, vx: float, vy: float, vz: float):
+    def hold(self, start: int, stop: int, until: float, vx: float, vy: float, vz: float) -> None:
         """Particles [start, stop) move at (vx, vy, vz) until time ``until``."""
+        self._hold(start, stop, until, vx, vy, vz, serial_for(stop - start))
+
+    @ti.kernel
+    def _hold(self, start: ti.i32, stop: ti.i32, until: float, vx: float, vy: float, vz: float,
+              serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(start, stop):
             self.hold_until[i] = until
             self.hold_velocity[i] = ti.Vector([vx, vy, vz])
@@ -92,7 +98,7 @@ class ParticleState:
         """Reorder every carried field so that new index k holds old particle order[k]."""
         fields = tuple(self.carried.values())
         scratches = tuple(self._scratch[(f.dtype, getattr(f, "n", 1))] for f in fields)
-        _permute(fields, scratches, order, self.n)
+        _permute(fields, scratches, order, self.n, serial_for(self.n))
 
     def add(self, positions: np.ndarray, velocities: np.ndarray, viscosity: float) -> slice:
         """Append particles (fresh ids); returns the index range they occupy."""
@@ -103,12 +109,13 @@ class ParticleState:
         if count == 0:
             return slice(self.n, self.n)
         start = self.n
-        _fill_slice(self.x, np.ascontiguousarray(positions, dtype=np.float64), start, count)
-        _fill_slice(self.v, np.ascontiguousarray(velocities, dtype=np.float64), start, count)
-        _fill_scalar(self.mu, viscosity, start, count)
-        _fill_int(self.alive, 1, start, count)
+        serial = serial_for(count)
+        for f, values in ((self.x, positions), (self.v, velocities)):
+            _fill_slice(f, np.ascontiguousarray(values, dtype=np.float64), start, count, serial)
+        _fill_scalar(self.mu, viscosity, start, count, serial)
+        _fill_int(self.alive, 1, start, count, serial)
         ids = np.arange(self.next_id, self.next_id + count, dtype=np.int32)
-        _fill_slice_int(self.id, ids, start, count)
+        _fill_slice_int(self.id, ids, start, count, serial)
         self.next_id += count
         self.n += count
         return slice(start, start + count)
@@ -125,7 +132,8 @@ class ParticleState:
         offsets = tuple(int(o) for o in np.cumsum([0] + columns[:-1]))
         packed = np.empty((self.n, sum(columns)), dtype=np.float64)
         if self.n:
-            _pack(tuple(fields.values()), widths, offsets, packed, self.n)
+            _pack(tuple(fields.values()), widths, offsets, packed, self.n,
+                  serial_for(self.n))
         return {name: (packed[:, o:o + w] if w else packed[:, o]).astype(
                     ti.lang.util.to_numpy_type(f.dtype))
                 for (name, f), w, o in zip(fields.items(), widths, offsets)}
@@ -153,20 +161,24 @@ class ParticleState:
 
 
 @ti.kernel
-def _permute(fields: ti.template(), scratches: ti.template(), order: ti.template(), n: ti.i32):
+def _permute(fields: ti.template(), scratches: ti.template(), order: ti.template(), n: ti.i32,
+             serial: ti.template()):
     """fields[f][k] <- fields[f][order[k]] for every field f, through its scratch field (fields
     of one type share a scratch: the loops of a kernel run one after the other)."""
     for f in ti.static(range(len(fields))):
+        ti.loop_config(serialize=serial)
         for k in range(n):
             scratches[f][k] = fields[f][order[k]]
+        ti.loop_config(serialize=serial)
         for k in range(n):
             fields[f][k] = scratches[f][k]
 
 
 @ti.kernel
 def _pack(fields: ti.template(), widths: ti.template(), offsets: ti.template(),
-          packed: ti.types.ndarray(), n: ti.i32):
+          packed: ti.types.ndarray(), n: ti.i32, serial: ti.template()):
     """Columns offsets[k] (and on, widths[k] of them for a vector field) of ``packed`` <- field k."""
+    ti.loop_config(serialize=serial)
     for i in range(n):
         for k in ti.static(range(len(fields))):
             if ti.static(widths[k] == 0):
@@ -182,34 +194,43 @@ def twin(f, capacity: int):
 
 
 @ti.kernel
-def _copy(sources: ti.template(), targets: ti.template(), n: ti.i32):
+def _copy(sources: ti.template(), targets: ti.template(), n: ti.i32, serial: ti.template()):
     """targets[f][k] <- sources[f][k] for every pair of fields f."""
     for f in ti.static(range(len(sources))):
+        ti.loop_config(serialize=serial)
         for k in range(n):
             targets[f][k] = sources[f][k]
 
 
 @ti.kernel
-def _fill_slice(f: ti.template(), values: ti.types.ndarray(), start: ti.i32, count: ti.i32):
+def _fill_slice(f: ti.template(), values: ti.types.ndarray(), start: ti.i32, count: ti.i32,
+                serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for k in range(count):
         for a in ti.static(range(3)):
             f[start + k][a] = values[k, a]
 
 
 @ti.kernel
-def _fill_slice_int(f: ti.template(), values: ti.types.ndarray(), start: ti.i32, count: ti.i32):
+def _fill_slice_int(f: ti.template(), values: ti.types.ndarray(), start: ti.i32, count: ti.i32,
+                    serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for k in range(count):
         f[start + k] = values[k]
 
 
 @ti.kernel
-def _fill_scalar(f: ti.template(), value: ti.f64, start: ti.i32, count: ti.i32):
+def _fill_scalar(f: ti.template(), value: ti.f64, start: ti.i32, count: ti.i32,
+                 serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for k in range(count):
         f[start + k] = value
 
 
 @ti.kernel
-def _fill_int(f: ti.template(), value: ti.i32, start: ti.i32, count: ti.i32):
+def _fill_int(f: ti.template(), value: ti.i32, start: ti.i32, count: ti.i32,
+              serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for k in range(count):
         f[start + k] = value
 
@@ -224,8 +245,8 @@ class StepBackup:
 
     def save(self, n: int) -> None:
         if self.fields:
-            _copy(self.fields, self.copies, n)
+            _copy(self.fields, self.copies, n, serial_for(n))
 
     def restore(self, n: int) -> None:
         if self.fields:
-            _copy(self.copies, self.fields, n)
+            _copy(self.copies, self.fields, n, serial_for(n))

@@ -51,6 +51,7 @@ import taichi as ti
 
 from ..discretization import ITERATIONS_PER_LAUNCH, REGULARIZATION, particle_mass, support_radius
 from ..parameters import FromParams
+from .threads import serial_for
 
 CHUNK = ITERATIONS_PER_LAUNCH
 # the solution's speed below which velocities are not resolved: 1e-4 d per step (or g dt)
@@ -135,24 +136,31 @@ class ImplicitViscosity:
             acceleration += self.coupling[i, k] * (ui - u[self.grid.neighbours[i, k]])
         return ui - dt * acceleration
 
-    @ti.kernel
-    def remember_start(self, n: ti.i32):
+    def remember_start(self, n: int) -> None:
         """Keep the velocity at the start of the step (before gravity): the first guess."""
+        self._remember_start(n, serial_for(n))
+
+    @ti.kernel
+    def _remember_start(self, n: ti.i32, serial: ti.template()):
+        """Keep the velocity at the start of the step (before gravity): the first guess."""
+        ti.loop_config(serialize=serial)
         for i in range(n):
             self.start[i] = self.state.v[i]
 
     @ti.kernel
-    def _setup(self, n: ti.i32, dt: float):
+    def _setup(self, n: ti.i32, dt: float, serial: ti.template()):
         """Couplings, preconditioner and r = b - A x for the first guess x = the start velocity
         plus dt times the previous solve's acceleration (a particle with prescribed velocity
         keeps it: its row leaves the system)."""
         x, b = ti.static(self.state.x, self.state.v)
+        ti.loop_config(serialize=serial)
         for i in range(n):
             guess = self.start[i] + dt * self.acceleration[i]
             self.solution[i] = b[i] if self.state.is_held(i) else guess
             self.moved[i] = ti.Vector.zero(float, 3)
         for scalar in ti.static([getattr(self, name) for name in SCALARS]):
             scalar[None] = 0.0
+        ti.loop_config(serialize=serial)
         for i in range(n):
             xi = x[i]
             ui = self.solution[i]
@@ -174,12 +182,12 @@ class ImplicitViscosity:
             self.z[i] = inverse @ r
             self.p[i] = ti.Vector.zero(float, 3)
             self.q[i] = ti.Vector.zero(float, 3)
-        self._measure(n, dt, False)
+        self._measure(n, dt, False, serial)
         if self.delta[None] > 0.0:
             self.alpha[None] = self.gamma_new[None] / self.delta[None]
 
     @ti.func
-    def _measure(self, n, dt, check):
+    def _measure(self, n, dt, check, serial: ti.template()):
         """w = A z and the reductions of one iteration over the rows in the system; on a
         ``check`` iteration also the squared change of the solution over the last CHECK_EVERY
         iterations (and that change is reset). Loops stay outermost (parallel) and test the
@@ -188,6 +196,7 @@ class ImplicitViscosity:
             for scalar in ti.static((self.gamma_new, self.delta, self.xx, self.count,
                                      self.change, self.rr)):
                 scalar[None] = 0.0
+        ti.loop_config(serialize=serial)
         for i in range(n):
             if self.active[None]:
                 w = ti.Vector.zero(float, 3)  # a held row stays out of the system: r = z = w = 0
@@ -207,7 +216,8 @@ class ImplicitViscosity:
             self.xx[None] = ti.max(self.xx[None], floor * floor * self.count[None])
 
     @ti.kernel
-    def _chunk(self, n: ti.i32, dt: float, tolerance2: ti.f64, max_iterations: ti.i32):
+    def _chunk(self, n: ti.i32, dt: float, tolerance2: ti.f64, max_iterations: ti.i32,
+               serial: ti.template()):
         """Preconditioned CG after Chronopoulos & Gear (1989): one neighbour pass and one
         reduction phase per iteration. z = D^-1 r, w = A z, p the direction, q = A p."""
         for _ in ti.static(range(CHUNK)):
@@ -223,6 +233,7 @@ class ImplicitViscosity:
                 else:
                     self.gamma[None] = self.gamma_new[None]
                     self.iterations[None] = it + 1
+            ti.loop_config(serialize=serial)
             for i in range(n):
                 if self.active[None]:
                     alpha, beta = self.alpha[None], self.beta[None]
@@ -235,7 +246,7 @@ class ImplicitViscosity:
                     r = self.residual[i] - alpha * q
                     self.residual[i] = r
                     self.z[i] = self.inverse_diagonal[i] @ r
-            self._measure(n, dt, self.iterations[None] % CHECK_EVERY == 0)
+            self._measure(n, dt, self.iterations[None] % CHECK_EVERY == 0, serial)
             if self.active[None]:
                 gamma, gamma_new = self.gamma[None], self.gamma_new[None]
                 beta = gamma_new / gamma
@@ -244,7 +255,8 @@ class ImplicitViscosity:
                 self.alpha[None] = gamma_new / denominator if denominator > 0.0 else 0.0
 
     @ti.kernel
-    def _finish(self, n: ti.i32, dt: float):
+    def _finish(self, n: ti.i32, dt: float, serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(n):
             self.state.v[i] = self.solution[i]
             self.acceleration[i] = (self.solution[i] - self.start[i]) / dt
@@ -257,19 +269,23 @@ class ImplicitViscosity:
         self.active[None] = 1
         self.iterations[None] = 0
         self.converged[None] = 0
-        self._setup(n, dt)
+        serial = serial_for(n)
+        self._setup(n, dt, serial)
         for _ in range(max_iterations // CHUNK + 2):
-            self._chunk(n, dt, tolerance * tolerance, max_iterations)
+            self._chunk(n, dt, tolerance * tolerance, max_iterations, serial)
             if not self.active[None]:
                 break
-        self._finish(n, dt)
+        self._finish(n, dt, serial_for(n))
         return int(self.iterations[None]), bool(self.converged[None])
 
     @ti.kernel
-    def _operator(self, n: ti.i32, dt: float, u: ti.types.ndarray(), out: ti.types.ndarray()):
+    def _operator(self, n: ti.i32, dt: float, u: ti.types.ndarray(), out: ti.types.ndarray(),
+                  serial: ti.template()):
+        ti.loop_config(serialize=serial)
         for i in range(n):
             for a in ti.static(range(3)):
                 self.z[i][a] = u[i, a]
+        ti.loop_config(serialize=serial)
         for i in range(n):
             result = self.apply(i, self.z, dt)
             for a in ti.static(range(3)):
@@ -278,7 +294,8 @@ class ImplicitViscosity:
     def operator(self, n: int, dt: float, u):
         """(A u) for velocities u (n, 3) in the present configuration (checks, tests)."""
         self.active[None] = 1
-        self._setup(n, dt)  # the couplings of this configuration
+        serial = serial_for(n)
+        self._setup(n, dt, serial)  # the couplings of this configuration
         out = np.zeros((n, 3))
-        self._operator(n, dt, np.ascontiguousarray(u, dtype=np.float64), out)
+        self._operator(n, dt, np.ascontiguousarray(u, dtype=np.float64), out, serial)
         return out
