@@ -9,8 +9,12 @@
 * bytes per particle by component; Taichi compile time with a cold and a warm offline cache;
 * neighbour-pair evaluations per second per core (every neighbour pass of a step counted);
 * Taichi's kernel profiler over the same steps: device time per step by kernel, and kernel
-  launches per step.
-``--sections`` picks some of: phases, compile, scaling, kernels (default all). Writes
+  launches per step;
+* the thread pool's hand-over: a kernel of four trivial loops over 731 particles, parallel and
+  serialized, and the dam break's step at several sizes with every loop serial and with every
+  loop parallel (``threads.SERIAL_BELOW`` set either way; each run a process of its own, the
+  two alternating, ``--repeats`` pairs).
+``--sections`` picks some of: phases, compile, scaling, kernels, threads (default all). Writes
 benchmarks/results/performance.json (merged into an earlier one when only some sections run or
 another diameter; phases and kernels are kept per diameter) and performance.png.
 """
@@ -196,7 +200,69 @@ def plot(rows: list[dict], path: Path, exponent: float, step_exponent: float) ->
     save(fig, path)
 
 
-SECTIONS = ("phases", "compile", "scaling", "kernels")
+SECTIONS = ("phases", "compile", "scaling", "kernels", "threads")
+
+
+HANDOVER = """
+import json, statistics, time, taichi as ti
+ti.init(arch=ti.cpu, log_level=ti.WARN)
+v = ti.Vector.field(3, float, 731)
+def loops(serial):
+    @ti.kernel
+    def four():
+        for _ in ti.static(range(4)):
+            ti.loop_config(serialize=serial)
+            for i in range(731):
+                v[i] += ti.Vector([0.0, 0.0, -1e-3])
+    four()
+    times = []
+    for _ in range(2000):
+        started = time.perf_counter()
+        four()
+        times.append(time.perf_counter() - started)
+    return statistics.median(times)
+print(json.dumps({"parallel": loops(False), "serial": loops(True)}))
+"""
+
+THREADED_STEP = """
+import json, statistics, lava_taichi as lt
+from lava_taichi.solver import threads
+threads.SERIAL_BELOW = {below}
+script = lt.load_script({scene!r})
+simulation = lt.Simulation(script.build(lt.resolve(script.PARAMETERS,
+                                                   {{'particle_diameter': {d!r}}})))
+simulation.run(0.5)
+records = [simulation.step() for _ in range({steps})]
+print(json.dumps([simulation.particle_count, statistics.median(r.wall_time for r in records)]))
+"""
+
+
+def thread_handover(diameters: list[float], repeats: int) -> dict:
+    """The thread pool's cost per loop, and the dam break's step serial against parallel."""
+    def last_json(code: str):
+        with tempfile.TemporaryDirectory() as folder:  # Taichi reads a kernel's source file
+            script = Path(folder) / "measure.py"
+            script.write_text(code)
+            out = subprocess.run([sys.executable, str(script)], check=True,
+                                 capture_output=True, text=True).stdout
+        return json.loads(out.strip().splitlines()[-1])
+
+    loop = last_json(HANDOVER)
+    rows = []
+    for d in diameters:
+        steps = 100 if d >= 0.05 else 20
+        times = {"serial": [], "parallel": []}
+        for _ in range(repeats):
+            for mode, below in (("serial", 10**9), ("parallel", 0)):
+                code = THREADED_STEP.format(below=below, scene=str(SCENE), d=d, steps=steps)
+                particles, step = last_json(code)
+                times[mode].append(step)
+        rows.append({"particle_diameter": d, "particles": particles, "steps": steps,
+                     **{f"{mode}_step": statistics.median(t) for mode, t in times.items()},
+                     **{f"{mode}_steps": t for mode, t in times.items()}})
+        print(f"d = {d:g} m ({particles} particles): serial {1e3 * rows[-1]['serial_step']:.2f} "
+              f"ms, parallel {1e3 * rows[-1]['parallel_step']:.2f} ms a step", flush=True)
+    return {"four_loops_over_731": loop, "repeats": repeats, "steps": rows}
 
 
 def main() -> None:
@@ -206,6 +272,10 @@ def main() -> None:
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS))
     parser.add_argument("--particle-diameter", type=float, default=0.05,
                         help="the dam break's particle diameter (m) for phases and kernels")
+    parser.add_argument("--thread-diameters", type=float, nargs="+",
+                        default=[0.1, 0.07, 0.05, 0.04, 0.025],
+                        help="the dam break's particle diameters (m) for threads")
+    parser.add_argument("--repeats", type=int, default=3, help="pairs of runs for threads")
     args = parser.parse_args()
     d = args.particle_diameter
     out = ROOT / "benchmarks" / "results"
@@ -253,6 +323,15 @@ def main() -> None:
             print(f"| {r['particles']} | {1e3 * r['time_per_step']:.1f} | "
                   f"{r['passes_per_step']:.0f} | {1e3 * r['time_per_pass']:.2f} | "
                   f"{r['bytes_per_particle']} |")
+    if "threads" in args.sections:
+        result["threads"] = t = thread_handover(args.thread_diameters, args.repeats)
+        loop = t["four_loops_over_731"]
+        print(f"four loops over 731 particles: {1e6 * loop['parallel']:.0f} us parallel, "
+              f"{1e6 * loop['serial']:.0f} us serial")
+        print("| d (m) | particles | ms per step, serial | parallel |\n|---|---|---|---|")
+        for r in t["steps"]:
+            print(f"| {r['particle_diameter']:g} | {r['particles']} | "
+                  f"{1e3 * r['serial_step']:.2f} | {1e3 * r['parallel_step']:.2f} |")
     path.write_text(json.dumps(result, indent=2))
 
 
