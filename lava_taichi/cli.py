@@ -18,6 +18,7 @@ from . import parameters
 from .analysis.slice_plane import SLAB_DIAMETERS
 from .errors import LavaTaichiError, RunDirectoryError, RunInterrupted, UsageError
 from .runs import health
+from .runs.report_worker import ReportWorker
 from .setup.scene import load_script
 from .setup.scene_script import build_scene, preset, presets
 
@@ -39,9 +40,16 @@ def _run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / Path(args.scene).stem
     from .runs.runner import run  # imports Taichi: only after the parameters are valid
 
-    simulation = run(scene, out, progress=not args.quiet, script=args.scene, overrides=overrides)
-    if hasattr(script, "report"):
-        script.report(out)
+    worker = ReportWorker() if hasattr(script, "report") else None  # imports while the run steps
+    try:
+        simulation = run(scene, out, progress=not args.quiet, script=args.scene,
+                         overrides=overrides)
+    except BaseException:
+        if worker is not None:
+            worker.close()
+        raise
+    if worker is not None:
+        worker.draw(args.scene, out)
     print(f"{simulation.steps} steps to t = {simulation.time:g} s; output in {out}")
     print("\n".join(health.describe(simulation.health)))
     return 0

@@ -126,6 +126,7 @@ class Motion:
         self._displace(n, dt, serial_for(n))
 
     def add_gravity(self, n: int, dt: float) -> None:
+        """v += g dt, but for particles whose velocity is prescribed."""
         self._add_gravity(n, dt, serial_for(n))
 
     @ti.kernel
