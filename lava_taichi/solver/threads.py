@@ -4,10 +4,9 @@ Taichi's CPU backend hands every parallel loop of a kernel to its thread pool an
 (the workers sleep on a condition variable and are woken for each loop). On this machine that
 hand-over costs about 75 us a loop, whatever its length, and a step runs 40-80 loops, so a small
 scene spent most of its step handing loops over (the d = 0.1 m dam break: 5.3 ms a step, 2.0 ms
-with every loop serial), while at 1e5 particles the passes are bound by memory bandwidth and a
-second thread gained nothing. Serializing only the light loops made a step slower (the pair
-loops' hand-overs then wake a thread that has gone back to sleep), so a step's loops go one way
-or the other together.
+with every loop serial), while at 5e4 particles two threads stepped 2.3 times faster than one.
+Serializing only the light loops made a step slower (the pair loops' hand-overs then wake a
+thread that has gone back to sleep), so a step's loops go one way or the other together.
 
 Every kernel of the step takes ``serial: ti.template()`` and sets
 ``ti.loop_config(serialize=serial)`` before each of its top-level loops; its caller passes
