@@ -196,6 +196,7 @@ class NeighbourGrid:
         inv_r = 1.0 / r
         r2 = r * r
         ti.loop_config(serialize=serial)
+        last = self.max_neighbours - 1
         for i in range(n):
             xi = x[i]
             home = self.cell_of(xi)
@@ -204,15 +205,17 @@ class NeighbourGrid:
                 cell = self.wrap_cell(home + ti.Vector([c % 3 - 1, c // 3 % 3 - 1, c // 9 - 1]))
                 b = bucket_of(hash_of(cell), mask)
                 for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
+                    # every candidate is written to the next free slot and kept only if it is
+                    # within reach: no branch to mispredict on the 85 % that are not
                     j = self.order[k]
                     d2 = self.offset(xi, x[j]).norm_sqr()
-                    if d2 < r2 and j != i:
-                        if found < self.max_neighbours:
-                            self.neighbours[i, found] = j
-                            q = ti.sqrt(d2) * inv_r
-                            self.slope[i, found] = ti.cast(slope(q, r), ti.f32)
-                        found += 1
-            self.count[i] = ti.min(found, self.max_neighbours)
+                    self.neighbours[i, ti.min(found, last)] = j
+                    found += ti.select(d2 < r2 and j != i, 1, 0)
+            listed = ti.min(found, self.max_neighbours)
+            for k in range(listed):  # the slopes of those kept
+                q = self.offset(xi, x[self.neighbours[i, k]]).norm() * inv_r
+                self.slope[i, k] = ti.cast(slope(q, r), ti.f32)
+            self.count[i] = listed
             ti.atomic_max(self.most_found[None], found)
 
 
