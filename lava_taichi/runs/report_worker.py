@@ -21,25 +21,32 @@ from pathlib import Path
 def _serve(connection) -> None:
     """The worker: import what a report draws with, then draw the one report it is sent and
     send back None or (the exception, its traceback)."""
-    from ..viz.figures import pyplot
-    from ..viz.render import _pyvista
+    failure = None
+    try:
+        from ..viz.figures import pyplot
+        from ..viz.render import _pyvista
 
-    pyplot()
-    _pyvista()
+        pyplot()
+        _pyvista()
+    except Exception as error:  # told when the report is asked for, as the report's failure
+        failure = (error, traceback.format_exc())
     try:
         script_path, out = connection.recv()
     except EOFError:
         os._exit(0)
-    answer = None
-    try:
-        from ..setup.scene import load_script
+    if failure is None:
+        try:
+            from ..setup.scene import load_script
 
-        load_script(script_path).report(out)
-    except Exception as error:  # sent back to the run's process, which raises it there
-        answer = (error, traceback.format_exc())
+            load_script(script_path).report(out)
+        except Exception as error:  # sent back to the run's process, which raises it there
+            failure = (error, traceback.format_exc())
     sys.stdout.flush()
     sys.stderr.flush()
-    connection.send(answer)
+    try:
+        connection.send(failure)
+    except Exception:  # an exception that does not pickle: its text
+        connection.send((RuntimeError(failure[1]), failure[1]))
     os._exit(0)  # skip the interpreter's teardown (VTK's and matplotlib's took 0.8 s)
 
 
