@@ -3,7 +3,7 @@
 A report's plot and render import matplotlib and pyvista (0.8 s here, most of the 1.3 s the
 dam break's report took after its run). In the run's own process those imports wait for the
 last step; a worker started with the run makes them on the other core while the run steps
-(below 10^4 particles a step uses one thread, ``solver/threads.py``), then draws the report
+(below 5 000 particles a step uses one thread, ``solver/threads.py``), then draws the report
 when the run has ended. The worker is spawned, not forked: the run's process holds Taichi's
 threads. It is a daemon and reads one request; if the run ends without one (an error, an
 interruption), the closed pipe ends it.

@@ -138,7 +138,7 @@ class Rheology:
 
     def initialize(self, start: int, n: int) -> None:
         """New particles [start, n): age 0, initial crystal fraction, their viscosity."""
-        serial = serial_for(n - start)
+        serial = serial_for(n)  # as the step it is part of goes (threads.py)
         if self.evolves:
             self._initialize(start, n, serial)
         self._set_viscosity(start, n, serial)

@@ -70,7 +70,7 @@ class ParticleState:
 
     def hold(self, start: int, stop: int, until: float, vx: float, vy: float, vz: float) -> None:
         """Particles [start, stop) move at (vx, vy, vz) until time ``until``."""
-        self._hold(start, stop, until, vx, vy, vz, serial_for(stop - start))
+        self._hold(start, stop, until, vx, vy, vz, serial_for(self.n))
 
     @ti.kernel
     def _hold(self, start: ti.i32, stop: ti.i32, until: float, vx: float, vy: float, vz: float,
@@ -109,7 +109,7 @@ class ParticleState:
         if count == 0:
             return slice(self.n, self.n)
         start = self.n
-        serial = serial_for(count)
+        serial = serial_for(self.n + count)  # as the steps of this state go (threads.py)
         for f, values in ((self.x, positions), (self.v, velocities)):
             _fill_slice(f, np.ascontiguousarray(values, dtype=np.float64), start, count, serial)
         _fill_scalar(self.mu, viscosity, start, count, serial)

@@ -18,7 +18,7 @@ The measurements that set SERIAL_BELOW: docs/benchmarks/run-time.md (the thread 
 
 import taichi as ti
 
-SERIAL_BELOW = 10000  # particles: about the largest size at which serial steps were faster
+SERIAL_BELOW = 5000  # particles: below it serial steps were faster in every measurement
 
 
 def serial_for(n: int) -> bool:
