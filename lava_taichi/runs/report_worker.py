@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 import traceback
 from pathlib import Path
@@ -21,6 +22,7 @@ from pathlib import Path
 def _serve(connection) -> None:
     """The worker: import what a report draws with, then draw the one report it is sent and
     send back None or (the exception, its traceback)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the run's: it closes the pipe
     failure = None
     try:
         from ..viz.figures import pyplot
