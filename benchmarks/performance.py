@@ -153,10 +153,10 @@ print(json.dumps([launches[0], [[r.name, r.kernel_time]
 # what each kernel does, by the name of its Python function
 KERNEL_ROLES = {
     "_chunk": "viscosity: CG iterations", "_setup": "viscosity: couplings, preconditioner",
-    "remember_start": "viscosity: first guess", "_finish": "viscosity: first guess",
+    "_remember_start": "viscosity: first guess", "_finish": "viscosity: first guess",
     "_density_chunk": "density: iterations", "_warm_start": "density: warm start",
     "_divergence_chunk": "divergence: iterations",
-    "_density_and_factor": "density and factors", "compute": "solid terms",
+    "_density_and_factor": "density and factors", "_compute": "solid terms",
     "_build": "neighbours: lists", "_count_and_sum": "neighbours: sort",
     "_scatter": "neighbours: sort", "_permute": "neighbours: reorder the state",
     "_identity": "neighbours: reorder the state",

@@ -15,16 +15,17 @@ def brute_force(x, r):
     return [set(np.flatnonzero(row)) for row in close]
 
 
-def grid_lists(x, r, reorder):
+def grid_lists(x, r, reorder, max_neighbours=128):
     backend.ensure("cpu", "f64")
     state = ParticleState(len(x))
     state.add(x, np.zeros_like(x), 1.0)
-    grid = NeighbourGrid(len(x), r, 128)
+    grid = NeighbourGrid(len(x), r, max_neighbours)
     assert grid.sort(state.x, state.alive, state.n) == state.n
     if reorder:
         state.permute(grid.order)
         grid.forget_order(state.n)
-    grid.build(state.x, state.n)
+    most = grid.build(state.x, state.n)
+    assert most == max(len(s) for s in brute_force(state.to_numpy(state.x), r))
     ids = state.to_numpy(state.id)
     lists = grid.neighbours.to_numpy()[: state.n]
     counts = grid.count.to_numpy()[: state.n]
@@ -59,3 +60,13 @@ def test_hash_collisions_between_distant_cells_add_no_neighbours(rng):
     r = 0.05
     x = np.concatenate([rng.uniform(0, 0.3, (600, 3)), rng.uniform(0, 0.3, (600, 3)) + 97.3])
     assert grid_lists(x, r, True) == brute_force(x, r)
+
+
+def test_a_full_list_keeps_true_neighbours_only(rng):
+    """More neighbours than max_neighbours: each list holds max_neighbours of its true ones (the
+    step then stops with an error that names max_neighbours, but the settling uses the lists)."""
+    r = 0.1
+    x = rng.uniform(0, 0.3, (800, 3))  # about 125 neighbours each, 16 slots
+    lists, exact = grid_lists(x, r, True, max_neighbours=16), brute_force(x, r)
+    for listed, true in zip(lists, exact):
+        assert listed <= true and len(listed) == min(16, len(true))

@@ -7,6 +7,7 @@ for the blow-up guard); and the displacement that settles the initial state."""
 import math
 
 import taichi as ti
+
 from .threads import serial_for
 
 

@@ -196,7 +196,6 @@ class NeighbourGrid:
         inv_r = 1.0 / r
         r2 = r * r
         ti.loop_config(serialize=serial)
-        last = self.max_neighbours - 1
         for i in range(n):
             xi = x[i]
             home = self.cell_of(xi)
@@ -206,10 +205,12 @@ class NeighbourGrid:
                 b = bucket_of(hash_of(cell), mask)
                 for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
                     # every candidate is written to the next free slot and kept only if it is
-                    # within reach: no branch to mispredict on the 85 % that are not
+                    # within reach: no branch to mispredict on the 85 % that are not (the
+                    # one on a full list is taken alike for every candidate)
                     j = self.order[k]
                     d2 = self.offset(xi, x[j]).norm_sqr()
-                    self.neighbours[i, ti.min(found, last)] = j
+                    if found < self.max_neighbours:
+                        self.neighbours[i, found] = j
                     found += ti.select(d2 < r2 and j != i, 1, 0)
             listed = ti.min(found, self.max_neighbours)
             for k in range(listed):  # the slopes of those kept

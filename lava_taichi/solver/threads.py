@@ -26,4 +26,3 @@ def serial_for(n: int) -> bool:
     if ti.lang.impl.current_cfg().arch not in (ti.x64, ti.arm64):
         return False
     return n < SERIAL_BELOW
-

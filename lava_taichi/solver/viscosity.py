@@ -275,7 +275,7 @@ class ImplicitViscosity:
             self._chunk(n, dt, tolerance * tolerance, max_iterations, serial)
             if not self.active[None]:
                 break
-        self._finish(n, dt, serial_for(n))
+        self._finish(n, dt, serial)
         return int(self.iterations[None]), bool(self.converged[None])
 
     @ti.kernel
