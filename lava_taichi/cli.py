@@ -46,7 +46,7 @@ def _run(args) -> int:
                          overrides=overrides)
     except BaseException:
         if worker is not None:
-            worker.close()
+            worker.close(wait=False)
         raise
     if worker is not None:
         worker.draw(args.scene, out)

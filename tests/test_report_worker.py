@@ -1,7 +1,10 @@
 """A scene's report is drawn by a process started with the run (runs/report_worker.py): the
 report's files and words arrive as if drawn in the run's process, and its errors too."""
 
+import multiprocessing
 import os
+
+import pytest
 
 from lava_taichi import cli
 
@@ -22,14 +25,21 @@ build = _pool.build
 
 def report(out):
     import os
-    Path(out, "report.txt").write_text(f"{{os.getpid()}} {{len(list(Path(out, 'snapshots').iterdir()))}}")
+    snapshots = len(list(Path(out, "snapshots").iterdir()))
+    Path(out, "report.txt").write_text(f"{{os.getpid()}} {{snapshots}}")
     print("the report was drawn")
-    if {fail!r}:
+    if {fail!r} == "render":
         raise RenderError("no field 'crystals' in this run")
+    if {fail!r} == "unpicklable":
+        raise OnlyHere("a bug in the report: 1 2")
+
+
+class OnlyHere(Exception):
+    pass  # an exception class of the script, which the run's process has not loaded
 """
 
 
-def scene_with_report(tmp_path, fail=False):
+def scene_with_report(tmp_path, fail=""):
     path = tmp_path / "pool_with_report.py"
     path.write_text(SCRIPT.format(pool=str(POOL), fail=fail))
     return str(path)
@@ -46,7 +56,23 @@ def test_the_report_is_drawn_in_another_process_after_the_last_snapshot(tmp_path
 
 def test_an_error_in_the_report_reaches_the_command_line_as_one_line(tmp_path, capfd):
     out = tmp_path / "run"
-    assert cli.main(["run", scene_with_report(tmp_path, fail=True), "--out", str(out),
+    assert cli.main(["run", scene_with_report(tmp_path, fail="render"), "--out", str(out),
                      *TINY]) == 2
     assert "error: no field 'crystals' in this run" in capfd.readouterr().err
     assert (out / "report.txt").exists() and len(list((out / "snapshots").iterdir())) == 3
+
+
+def test_a_bug_in_the_report_is_raised_with_its_text_even_if_it_cannot_travel(tmp_path):
+    """An exception whose class the run's process cannot rebuild (it lives in the script the
+    report's process loaded) comes back as a RuntimeError holding the report's traceback."""
+    with pytest.raises(RuntimeError, match="a bug in the report: 1 2"):
+        cli.main(["run", scene_with_report(tmp_path, fail="unpicklable"), "--out",
+                  str(tmp_path / "run"), *TINY])
+
+
+def test_a_run_that_cannot_start_stops_its_report_process(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "something.txt").write_text("not a run folder")
+    assert cli.main(["run", scene_with_report(tmp_path), "--out", str(out), *TINY]) == 2
+    assert not multiprocessing.active_children()
