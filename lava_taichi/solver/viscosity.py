@@ -142,7 +142,6 @@ class ImplicitViscosity:
 
     @ti.kernel
     def _remember_start(self, n: ti.i32, serial: ti.template()):
-        """Keep the velocity at the start of the step (before gravity): the first guess."""
         ti.loop_config(serialize=serial)
         for i in range(n):
             self.start[i] = self.state.v[i]
