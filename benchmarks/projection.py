@@ -16,7 +16,7 @@ machine's CPU and on one GPU, from the measured scaling table. Arithmetic only, 
 4. the paper: its model 1 (10 h for 2 000 s on 18 cores, ``gpu.py``'s PAPER_SECONDS_PER_STEP)
    over the same emitter's particle-steps, applied to model 2;
 5. one GPU: NOT MEASURED (no GPU was lent to this project). A model: a neighbour pass streams
-   the stored pair data of every particle (capacity.BYTES_PER_NEIGHBOUR per pair, the pairs per
+   the stored pair data of every particle (PASS_BYTES_PER_PAIR per pair, the pairs per
    particle of the d = 0.025 m profile) and its state; at an assumed useful memory bandwidth
    (GPU_BANDWIDTH) and a fixed cost per step (GPU_STEP_OVERHEAD, launches and host reads),
    with the passes per step of the scaling table's largest row.
@@ -47,11 +47,14 @@ from lava_taichi.setup.vents import Emission, Vent  # noqa: E402
 HOST_CORES = 2          # the machine performance.json was recorded on
 PAPER_CORES = 18        # the paper's section 4.1: 18 Xeon cores
 ROW_RANGE = (9e4, 1.1e6)  # the scaling rows used: 1e5 to 1e6 particles
+# What a neighbour pass reads of a pair: its neighbour index and kernel slope (4 bytes each, side
+# by side), and in the viscosity's products the pair's coupling (4 bytes)
+PASS_BYTES_PER_PAIR = 12
 # One GPU, assumed (not measured): useful bytes a second that a neighbour pass reaches, low and
 # high (an H100's HBM peaks at 2.0 TB/s on PCIe, 3.35 TB/s on SXM; the lists keep each
-# particle's 64 slots together, so a warp of particles reads one slot 512 bytes apart, not
-# coalesced), and a fixed cost per step (kernel launches, the solvers' convergence reads to the
-# host, Python).
+# particle's pairs together, so a warp of particles reads one pair a list's length, about 230
+# bytes, apart, not coalesced), and a fixed cost per step (kernel launches, the solvers'
+# convergence reads to the host, Python).
 GPU_BANDWIDTH = (0.2e12, 1.0e12)
 GPU_STEP_OVERHEAD = (10e-3, 1e-3)  # s, with the low and high bandwidth
 GPU_MEMORY = 80e9       # an 80 GB H100
@@ -129,7 +132,7 @@ def project() -> dict:
     low, high = min(per_particle_step.values()), max(per_particle_step.values())
     profile = performance["phases"]["0.025"]
     pairs = profile["neighbour_pairs"] / profile["particles"]
-    pass_bytes = capacity.BYTES_PER_NEIGHBOUR * pairs + profile["bytes_per_particle"]["state"]
+    pass_bytes = PASS_BYTES_PER_PAIR * pairs + profile["bytes_per_particle"]["state"]
     step_bytes = pass_bytes * largest["passes_per_step"]  # per particle-step
     host_bandwidth = step_bytes * largest["particles"] / largest["time_per_step"]
     scenes = {name: project_scene(path, overrides) for name, (path, overrides) in SCENES.items()}

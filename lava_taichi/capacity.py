@@ -2,7 +2,7 @@
 
 A particle slot costs about BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbours bytes over
 all the Taichi fields of a simulation (state, neighbour lists and their hash table, solid terms,
-both pressure solvers, the viscosity solver, the step backup, the rheology; 1.4 kB with the
+both pressure solvers, the viscosity solver, the step backup, the rheology; 1.7 kB with the
 default 64 neighbours; ``tests/test_parameters.py`` holds the estimate to the fields actually
 allocated). A scene whose particles cannot fit in the memory available now is refused with
 the numbers and the finest particle size that would fit.
@@ -14,8 +14,9 @@ import os
 
 from .errors import ParameterError
 
-BYTES_PER_SLOT = 640
-BYTES_PER_NEIGHBOUR = 12  # neighbour index, kernel slope and viscous coupling of one pair
+BYTES_PER_SLOT = 644
+# a pair's slot in the build's rows, its neighbour index, kernel slope and viscous coupling
+BYTES_PER_NEIGHBOUR = 16
 
 
 def slot_bytes(max_neighbours: int) -> int:

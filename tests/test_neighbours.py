@@ -27,20 +27,21 @@ def grid_lists(x, r, reorder, max_neighbours=128):
     most = grid.build(state.x, state.n)
     assert most == max(len(s) for s in brute_force(state.to_numpy(state.x), r))
     ids = state.to_numpy(state.id)
-    lists = grid.neighbours.to_numpy()[: state.n]
-    counts = grid.count.to_numpy()[: state.n]
-    slopes = grid.slope.to_numpy()[: state.n]
+    lists = grid.neighbours.to_numpy()
+    first = grid.first.to_numpy()[: state.n + 1]
+    assert (np.diff(first) == grid.count.to_numpy()[: state.n]).all()
+    slopes = grid.slope.to_numpy()
     positions = state.to_numpy(state.x)
     by_id = {}
     for k in range(state.n):
-        members = lists[k, : counts[k]]
+        members = lists[first[k]: first[k + 1]]
         assert len(set(members)) == len(members), "a neighbour is listed twice"
         by_id[ids[k]] = {int(ids[j]) for j in members}
         # the stored slope is W'(|x|)/|x| of the cubic spline
         for m, j in enumerate(members):
             q = np.linalg.norm(positions[k] - positions[j]) / r
             expected = 48 / (np.pi * r**5) * (3 * q - 2 if q <= 0.5 else -(1 - q) ** 2 / q)
-            assert slopes[k, m] == pytest.approx(expected, rel=1e-5)
+            assert slopes[first[k] + m] == pytest.approx(expected, rel=1e-5)
     return [by_id[i] for i in range(len(x))]
 
 

@@ -94,9 +94,9 @@ class DFSPH:
         xi = x[i]
         vi = v[i]
         rate = self.rho0 * vi.dot(self.boundary.grad[i])
-        for k in range(self.grid.count[i]):
-            j = self.grid.neighbours[i, k]
-            rate += self.m * self.grid.slope[i, k] * (vi - v[j]).dot(self.grid.offset(xi, x[j]))
+        for k in range(self.grid.first[i], self.grid.first[i + 1]):
+            j = self.grid.neighbours[k]
+            rate += self.m * self.grid.slope[k] * (vi - v[j]).dot(self.grid.offset(xi, x[j]))
         return rate
 
     @ti.func
@@ -107,9 +107,9 @@ class DFSPH:
         xi = x[i]
         Pi = P[i]
         change = (self.rho0 * Pi) * self.boundary.grad[i]
-        for k in range(self.grid.count[i]):
-            j = self.grid.neighbours[i, k]
-            change += (self.m * self.grid.slope[i, k] * (Pi + P[j])) * self.grid.offset(xi, x[j])
+        for k in range(self.grid.first[i], self.grid.first[i + 1]):
+            j = self.grid.neighbours[k]
+            change += (self.m * self.grid.slope[k] * (Pi + P[j])) * self.grid.offset(xi, x[j])
         if not self.state.is_held(i):
             self.state.v[i] -= scale * change
 
@@ -128,11 +128,11 @@ class DFSPH:
             rho = self.self_density + self.rho0 * self.boundary.psi[i]
             grad_sum = self.rho0 * self.boundary.grad[i]
             square_sum = 0.0
-            for k in range(self.grid.count[i]):
-                j = self.grid.neighbours[i, k]
+            for k in range(self.grid.first[i], self.grid.first[i + 1]):
+                j = self.grid.neighbours[k]
                 xij = self.grid.offset(xi, x[j])
                 rho += self.m * W(xij.norm(), self.r)
-                g = (self.m * self.grid.slope[i, k]) * xij
+                g = (self.m * self.grid.slope[k]) * xij
                 grad_sum += g
                 if not self.state.is_held(j):  # a held neighbour does not give way to P_i
                     square_sum += g.dot(g)

@@ -6,8 +6,11 @@ memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous, in Morton order), a
 particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and reused by every pass
 of the step (lists measured 4-6x faster than searching cells in each pass), with the
 kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij
-without a square root. The grid is hashed (Teschner et al. 2003), so it needs no domain bounds
-and costs memory in proportion to the particle count, not to the terrain's extent. Within a
+without a square root. The build writes each particle's row of ``max_neighbours`` slots and
+then compacts the rows into one array, particle i's pairs at first[i] to first[i + 1]: a pass
+streams only the pairs, and at 1e5-1e6 particles a step took 0.7-0.8 of its time over the rows
+(docs/design/neighbours.md). The grid is hashed (Teschner et al. 2003), so it needs no domain
+bounds and costs memory in proportion to the particle count, not to the terrain's extent. Within a
 bucket the particles keep their previous relative order, so the sort, and with it every sum over
 neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
 returns the permutation to apply); in between, lists reach particles through ``order``.
@@ -23,6 +26,7 @@ What the layout and the lists were measured against: docs/design/neighbours.md.
 
 import taichi as ti
 
+from ..errors import ParameterError
 from .sph_kernel import slope
 from .threads import serial_for
 
@@ -86,10 +90,18 @@ class NeighbourGrid:
         self.bucket = ti.field(ti.i32, capacity)
         self.rank = ti.field(ti.i32, capacity)
         self.order = ti.field(ti.i32, capacity)
+        if capacity * max_neighbours >= 2**31:
+            raise ParameterError(
+                f"max_neighbours = {max_neighbours} times a capacity of {capacity} particles is "
+                f"{capacity * max_neighbours} list entries; at most 2**31 - 1 are indexable")
+        # the build's rows, max_neighbours slots a particle, compacted into the lists
+        self.candidates = ti.field(ti.i32)
+        ti.root.dense(ti.i, capacity).dense(ti.j, max_neighbours).place(self.candidates)
+        self.count = ti.field(ti.i32, capacity)
+        self.first = ti.field(ti.i32, capacity + 1)  # particle i's pairs: first[i] to first[i+1]
         self.neighbours = ti.field(ti.i32)
         self.slope = ti.field(ti.f32)
-        ti.root.dense(ti.i, capacity).dense(ti.j, max_neighbours).place(self.neighbours, self.slope)
-        self.count = ti.field(ti.i32, capacity)
+        ti.root.dense(ti.i, capacity * max_neighbours).place(self.neighbours, self.slope)
         self.most_found = ti.field(ti.i32, ())
 
     def table_size(self, n: int) -> int:
@@ -138,8 +150,8 @@ class NeighbourGrid:
     @ti.kernel
     def _count_and_sum(self, x: ti.template(), alive: ti.template(), n: ti.i32, mask: ti.i32,
                        size: ti.i32, serial: ti.template()):
-        """Count particles per bucket (removed ones in an extra last bucket), then a two-level
-        exclusive prefix sum of the counts."""
+        """Count particles per bucket (removed ones in an extra last bucket), then their
+        exclusive prefix sum."""
         ti.loop_config(serialize=serial)
         for k in range(size + 1):
             self.bucket_count[k] = 0
@@ -149,14 +161,20 @@ class NeighbourGrid:
             b = bucket_of(hash_of(cell), mask) if alive[i] else size
             self.bucket[i] = b
             self.rank[i] = ti.atomic_add(self.bucket_count[b], 1)
-        entries = size + 1
+        self._exclusive_sum(self.bucket_count, self.bucket_start, size + 1, serial)
+
+    @ti.func
+    def _exclusive_sum(self, counts: ti.template(), starts: ti.template(), entries,
+                       serial: ti.template()):
+        """starts[k] = counts[0] + ... + counts[k-1] for k <= entries: a two-level prefix sum
+        (blocks of _BLOCK summed in parallel, then the block totals in one thread)."""
         blocks = (entries + _BLOCK - 1) // _BLOCK
         ti.loop_config(serialize=serial)
         for b in range(blocks):
             total = 0
             for k in range(b * _BLOCK, ti.min((b + 1) * _BLOCK, entries)):
-                c = self.bucket_count[k]
-                self.bucket_start[k] = total
+                c = counts[k]
+                starts[k] = total
                 total += c
             self.block_sum[b] = total
         ti.loop_config(serialize=serial)
@@ -166,10 +184,10 @@ class NeighbourGrid:
                 s = self.block_sum[b]
                 self.block_sum[b] = running
                 running += s
-            self.bucket_start[entries] = running
+            starts[entries] = running
         ti.loop_config(serialize=serial)
         for k in range(entries):
-            self.bucket_start[k] += self.block_sum[k // _BLOCK]
+            starts[k] += self.block_sum[k // _BLOCK]
 
     @ti.kernel
     def _scatter(self, n: ti.i32, size: ti.i32, serial: ti.template()):
@@ -210,14 +228,20 @@ class NeighbourGrid:
                     j = self.order[k]
                     d2 = self.offset(xi, x[j]).norm_sqr()
                     if found < self.max_neighbours:
-                        self.neighbours[i, found] = j
+                        self.candidates[i, found] = j
                     found += ti.select(d2 < r2 and j != i, 1, 0)
-            listed = ti.min(found, self.max_neighbours)
-            for k in range(listed):  # the slopes of those kept
-                q = self.offset(xi, x[self.neighbours[i, k]]).norm() * inv_r
-                self.slope[i, k] = ti.cast(slope(q, r), ti.f32)
-            self.count[i] = listed
+            self.count[i] = ti.min(found, self.max_neighbours)
             ti.atomic_max(self.most_found[None], found)
+        self._exclusive_sum(self.count, self.first, n, serial)
+        ti.loop_config(serialize=serial)
+        for i in range(n):  # the rows compacted, with the slopes of those kept
+            xi = x[i]
+            start = self.first[i]
+            for k in range(self.count[i]):
+                j = self.candidates[i, k]
+                q = self.offset(xi, x[j]).norm() * inv_r
+                self.neighbours[start + k] = j
+                self.slope[start + k] = ti.cast(slope(q, r), ti.f32)
 
 
 @ti.kernel

@@ -32,9 +32,13 @@ class PhaseTimer:
 
 def per_particle_bytes(simulation) -> dict[str, int]:
     """Bytes each particle slot costs, by component, counting every Taichi field whose first
-    dimension is the particle capacity once, with the first component that holds it (state,
-    solvers, neighbour lists, rheology, the step backup's copies)."""
+    dimension is the particle capacity (or one more: the lists' starts), or the capacity times
+    the slots of a neighbour list (the lists and the pairs' couplings), once, with the first
+    component that holds it (state, solvers, neighbour lists, rheology, the step backup's
+    copies)."""
     capacity = simulation.state.capacity
+    slots = simulation.grid.max_neighbours
+    per_slot = {capacity: 1, capacity + 1: 1, capacity * slots: slots}
     components = {"state": simulation.state, "neighbours": simulation.grid,
                   "solids": simulation.boundary, "pressure": simulation.pressure_solver,
                   "viscosity": simulation.viscosity_solver, "rheology": simulation.rheology,
@@ -49,9 +53,9 @@ def per_particle_bytes(simulation) -> dict[str, int]:
         values += [v for d in values if isinstance(d, tuple) for v in d]
         for value in values:
             if isinstance(value, ti.Field) and id(value) not in seen and value.shape \
-                    and value.shape[0] == capacity:
+                    and value.shape[0] in per_slot:
                 seen.add(id(value))
-                elements = int(np.prod(value.shape)) // capacity
+                elements = per_slot[value.shape[0]] * int(np.prod(value.shape[1:]))
                 per_entry = getattr(value, "n", 1) * getattr(value, "m", 1)
                 total += elements * per_entry * np.dtype(_numpy_dtype(value.dtype)).itemsize
         sizes[name] = total

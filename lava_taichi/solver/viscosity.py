@@ -96,8 +96,8 @@ class ImplicitViscosity:
         self.moved = vec()  # the solution's change since the last check
         self.d = particle_diameter
         self.inverse_diagonal = ti.Matrix.field(3, 3, float, capacity)
-        self.coupling = ti.field(ti.f32)  # c_ij of every listed pair, fixed during a solve
-        ti.root.dense(ti.i, capacity).dense(ti.j, grid.max_neighbours).place(self.coupling)
+        # c_ij of every listed pair (indexed as the lists), fixed during a solve
+        self.coupling = ti.field(ti.f32, capacity * grid.max_neighbours)
         for name in SCALARS:
             setattr(self, name, ti.field(ti.f64, ()))
         self.active = ti.field(ti.i32, ())
@@ -132,8 +132,8 @@ class ImplicitViscosity:
         """(A u)_i."""
         ui = u[i]
         acceleration = self.wall_friction(i) @ ui
-        for k in range(self.grid.count[i]):
-            acceleration += self.coupling[i, k] * (ui - u[self.grid.neighbours[i, k]])
+        for k in range(self.grid.first[i], self.grid.first[i + 1]):
+            acceleration += self.coupling[k] * (ui - u[self.grid.neighbours[k]])
         return ui - dt * acceleration
 
     def remember_start(self, n: int) -> None:
@@ -166,10 +166,10 @@ class ImplicitViscosity:
             wall = self.wall_friction(i)
             pairs = 0.0
             viscous = wall @ ui
-            for k in range(self.grid.count[i]):
-                j = self.grid.neighbours[i, k]
-                c = self.pair_coupling(i, j, self.grid.offset(xi, x[j]), self.grid.slope[i, k])
-                self.coupling[i, k] = ti.cast(c, ti.f32)
+            for k in range(self.grid.first[i], self.grid.first[i + 1]):
+                j = self.grid.neighbours[k]
+                c = self.pair_coupling(i, j, self.grid.offset(xi, x[j]), self.grid.slope[k])
+                self.coupling[k] = ti.cast(c, ti.f32)
                 pairs += c
                 viscous += c * (ui - self.solution[j])
             inverse = ((1.0 - dt * pairs) * ti.Matrix.identity(float, 3) - dt * wall).inverse()
