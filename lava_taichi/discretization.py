@@ -2,12 +2,13 @@
 
 Particles are spheres of diameter d standing for a volume d^3 (mass rho0 d^3, the SPLisHSPlasH
 convention); the cubic spline kernel reaches r = 2 d (SPLisHSPlasH's four particle radii); the
-Weiler et al. (2018) viscosity regularizes 1 / |x_ij|^2 with 0.01 r^2 (paper eq. 8); fluid fills
-the body-centred cubic lattice whose cube of edge (2 d^3)^(1/3) holds two particles.
+solid's viscous friction regularizes 1 / |y|^2 with 0.01 r^2 as the paper's eq. 8 does (the
+pair term needs no regularization: viscosity.py); fluid fills the body-centred cubic lattice
+whose cube of edge (2 d^3)^(1/3) holds two particles.
 """
 
 SUPPORT_RADIUS_PER_DIAMETER = 2.0
-REGULARIZATION = 0.01  # of r^2, in the viscosity's 1 / (|x_ij|^2 + 0.01 r^2)
+REGULARIZATION = 0.01  # of r^2, in the solid friction's 1 / (|y|^2 + 0.01 r^2) (halfspace.py)
 ITERATIONS_PER_LAUNCH = 2  # solver iterations unrolled into one kernel (more compile slower)
 
 

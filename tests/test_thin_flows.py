@@ -80,10 +80,18 @@ def test_a_steady_film_moves_at_nusselts_mean_speed():
     assert speeds[-1] == pytest.approx(exact, rel=0.03)
 
 
+def test_a_film_twelve_particles_deep_moves_at_nusselts_speed_within_one_percent():
+    # measured +0.07 %; +2.47 % with the paper's 0.01 r^2 in the pair term's denominator, which
+    # took 3.7 % off the viscous response in the film's body
+    speeds, exact = film_speed(layers=12, theta=10.0, nu=0.1, viscous_times=3.0, samples=1)
+    assert speeds[-1] == pytest.approx(exact, rel=0.01)
+
+
 def test_a_sheared_film_keeps_its_viscosity_as_its_layers_slide():
     # the top layer slides five lattice spacings over the bottom one: the shear the viscosity
-    # transmits must not depend on how the layers are in register. Measured: 1.1-7.3 % fast
-    # over the last three samples; the projected (Weiler) form 15-33 % fast
+    # transmits must not depend on how the layers are in register. Measured: -1.3 to +4.3 % over
+    # the last three samples (+1.0 to +7.2 % with 0.01 r^2 in the pair term); the projected
+    # (Weiler) form 15-33 % fast
     speeds, exact = film_speed(layers=12, theta=30.0, nu=0.1, viscous_times=8.0, samples=4)
     assert np.all(np.abs(speeds[1:] / exact - 1) < 0.10)
 

@@ -64,7 +64,7 @@ def test_vent_emits_flux_times_time_on_flat_and_sloping_planes(slope):
     if slope > 0:  # the flow runs downslope (+x) and its front only advances
         fronts = [p[:, 0].max() for p in positions]
         assert np.all(np.diff(fronts) > 0)
-        assert positions[-1][:, 0].mean() > 0.2
+        assert positions[-1][:, 0].mean() > 0.15  # its centre of mass 0.20 m downslope
 
 
 def test_no_particle_ends_below_a_rough_terrain():

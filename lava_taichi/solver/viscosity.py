@@ -4,8 +4,9 @@ Backward Euler for the viscous acceleration gives the linear system A v = b for 
 velocities, b the velocities after gravity and the pressure warm start:
 
     (A v)_i = v_i - dt [ sum_j c_ij (v_i - v_j) + B_i v_i ]
-    c_ij    = 2 m mu_ij / (rho_i rho_j) (x_ij . grad W_ij) / (|x_ij|^2 + 0.01 r^2),
-              mu_ij = (mu_i + mu_j) / 2                                  (Morris et al. 1997)
+    c_ij    = 2 m mu_ij / (rho_i rho_j) (x_ij . grad W_ij) / |x_ij|^2
+            = 2 m mu_ij / (rho_i rho_j) W'(|x_ij|) / |x_ij|,   mu_ij = (mu_i + mu_j) / 2
+                                                                         (Morris et al. 1997)
     B_i     = 2 mu_ib / (rho_i r^2) F_i                                   (solid friction)
 
 c_ij is symmetric (equal masses) and negative and B_i negative semi-definite, so A is symmetric
@@ -17,6 +18,11 @@ diagonal blocks.
   10 (v_ij . x_ij) grad W_ij / |x_ij|^2, whose shear coupling between sliding layers of
   particles swings from 1 to 0.36 with their registry (a sheared film ran 29 % faster than
   Nusselt's solution); this one changes by at most 4 %.
+* The pair term has no 0.01 r^2 in its denominator (the paper's eq. 8 has): W'(|x|)/|x| is
+  bounded, and the regularization took 3.7 % off the response to a shear (4.4 % on a bcc
+  lattice), which put a film 12 particles deep 2.5 % ahead of Nusselt's speed. The solid's
+  friction integral keeps it (halfspace.py): without it there too, films 3 and 6 particles deep
+  ran 3.2 and 2.7 % slow instead of 0.7 and 1.4 % (docs/validation/slopes.md).
 * The solid enters with viscosity ``boundary_viscosity`` mu_b, through the harmonic mean
   mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the interface coefficient that keeps shear stress
   continuous across a viscosity jump (Cleary & Monaghan 1999, J. Comput. Phys. 148): it tends
@@ -49,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from ..discretization import ITERATIONS_PER_LAUNCH, REGULARIZATION, particle_mass, support_radius
+from ..discretization import ITERATIONS_PER_LAUNCH, particle_mass, support_radius
 from ..parameters import FromParams
 from .threads import serial_for
 
@@ -120,12 +126,10 @@ class ImplicitViscosity:
         return coefficient * self.boundary.friction[i]
 
     @ti.func
-    def pair_coupling(self, i, j, xij, slope):
-        """c_ij (1/s, <= 0) of a pair at offset x_ij with kernel slope W'(|x_ij|)/|x_ij|."""
+    def pair_coupling(self, i, j, slope):
+        """c_ij (1/s, <= 0) of a pair with kernel slope W'(|x_ij|)/|x_ij|."""
         mu_ij = 0.5 * (self.state.mu[i] + self.state.mu[j])
-        r2 = xij.norm_sqr()
-        return 2.0 * self.m * mu_ij * slope * r2 / (
-            self.state.rho[i] * self.state.rho[j] * (r2 + REGULARIZATION * self.r**2))
+        return 2.0 * self.m * mu_ij * slope / (self.state.rho[i] * self.state.rho[j])
 
     @ti.func
     def apply(self, i, u: ti.template(), dt):
@@ -151,7 +155,7 @@ class ImplicitViscosity:
         """Couplings, preconditioner and r = b - A x for the first guess x = the start velocity
         plus dt times the previous solve's acceleration (a particle with prescribed velocity
         keeps it: its row leaves the system)."""
-        x, b = ti.static(self.state.x, self.state.v)
+        b = ti.static(self.state.v)
         ti.loop_config(serialize=serial)
         for i in range(n):
             guess = self.start[i] + dt * self.acceleration[i]
@@ -161,14 +165,13 @@ class ImplicitViscosity:
             scalar[None] = 0.0
         ti.loop_config(serialize=serial)
         for i in range(n):
-            xi = x[i]
             ui = self.solution[i]
             wall = self.wall_friction(i)
             pairs = 0.0
             viscous = wall @ ui
             for k in range(self.grid.first[i], self.grid.first[i + 1]):
                 j = self.grid.neighbours[k]
-                c = self.pair_coupling(i, j, self.grid.offset(xi, x[j]), self.grid.slope[k])
+                c = self.pair_coupling(i, j, self.grid.slope[k])
                 self.coupling[k] = ti.cast(c, ti.f32)
                 pairs += c
                 viscous += c * (ui - self.solution[j])
