@@ -42,7 +42,8 @@ def test_gradient_is_antisymmetric_and_matches_finite_differences(rng):
 def shear_response(offsets, d, form):
     """A viscosity pair term applied to u_x = z^2 at the origin, its neighbours at ``offsets``
     (the exact Laplacian is 2): "morris", the Brookshaw-Morris term the solver uses
-    (viscosity.py), or "projected", Weiler et al.'s 10 (v_ij . x_ij) grad W_ij / |x_ij|^2."""
+    (viscosity.py, without regularization), or "projected", Weiler et al.'s
+    10 (v_ij . x_ij) grad W_ij / (|x_ij|^2 + 0.01 r^2)."""
     r = 2 * d
     q = np.linalg.norm(offsets, axis=1) / r
     near = (q > 0) & (q < 1)
@@ -50,16 +51,19 @@ def shear_response(offsets, d, form):
     slope = dw_np(q[near]) / (q[near] * r) / r**4
     du = 0.0 - y[:, 2] ** 2  # u_i - u_j at the origin
     r2 = q[near] ** 2 * r**2
-    weight = 2 * r2 if form == "morris" else 10 * y[:, 0] * y[:, 0]
-    return np.sum(d**3 * du * weight * slope / (r2 + 0.01 * r**2))
+    if form == "morris":
+        return np.sum(d**3 * du * 2 * slope)
+    return np.sum(d**3 * du * 10 * y[:, 0] * y[:, 0] * slope / (r2 + 0.01 * r**2))
 
 
 def test_the_viscosity_resolves_shear_on_either_lattice():
     d = 0.05
+    # measured 0.984 and 1.020 of the exact response (0.957 on the bcc lattice with the paper's
+    # 0.01 r^2 in the denominator, which takes 3.7 % off in the continuum)
     assert shear_response(lattice_offsets(d, 2 * d, "bcc"), d, "morris") == pytest.approx(
-        2.0, rel=0.05)
+        2.0, rel=0.025)
     assert shear_response(lattice_offsets(d, 2 * d, "cubic"), d, "morris") == pytest.approx(
-        2.0, rel=0.02)
+        2.0, rel=0.025)
     # the projected form needs the bcc lattice's diagonal neighbours: cubic layers get 70 %
     assert shear_response(lattice_offsets(d, 2 * d, "cubic"), d, "projected") == pytest.approx(
         1.40, rel=0.02)
