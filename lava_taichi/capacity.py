@@ -17,6 +17,7 @@ from .errors import ParameterError
 BYTES_PER_SLOT = 644
 # a pair's slot in the build's rows, its neighbour index, kernel slope and viscous coupling
 BYTES_PER_NEIGHBOUR = 16
+MAX_LIST_ENTRIES = 2**31 - 1  # the neighbour lists are one array, indexed by int32
 
 
 def slot_bytes(max_neighbours: int) -> int:
@@ -36,14 +37,23 @@ def available_memory() -> int:
 
 
 def check(particles: float, particle_diameter: float, what: str, max_neighbours: int = 64) -> None:
-    """Refuse ``particles`` (a count or an estimate) that would not fit in memory."""
+    """Refuse ``particles`` (a count or an estimate) that would not fit in memory, or whose
+    neighbour lists (``max_neighbours`` slots a particle, one array) an int32 cannot index."""
     needed = particles * slot_bytes(max_neighbours)
     available = available_memory()
-    if needed <= available:
-        return
-    finest = particle_diameter * (needed / available) ** (1.0 / 3.0)
-    raise ParameterError(
-        f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
-        f"({what}), {needed / 2**30:.3g} GiB at {slot_bytes(max_neighbours)} bytes each, but "
-        f"{available / 2**30:.3g} GiB of memory is available: use particle_diameter >= "
-        f"{finest:.2g} m, or a smaller scene")
+    if needed > available:
+        finest = particle_diameter * (needed / available) ** (1.0 / 3.0)
+        raise ParameterError(
+            f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
+            f"({what}), {needed / 2**30:.3g} GiB at {slot_bytes(max_neighbours)} bytes each, "
+            f"but {available / 2**30:.3g} GiB of memory is available: use particle_diameter >= "
+            f"{finest:.2g} m, or a smaller scene")
+    entries = particles * max_neighbours
+    if entries > MAX_LIST_ENTRIES:
+        finest = particle_diameter * (entries / MAX_LIST_ENTRIES) ** (1.0 / 3.0)
+        raise ParameterError(
+            f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
+            f"({what}) and, at max_neighbours = {max_neighbours}, {entries:.3g} neighbour-list "
+            f"entries, more than the {MAX_LIST_ENTRIES} an int32 indexes: use "
+            f"particle_diameter >= {finest:.2g} m, a smaller scene, or a smaller max_neighbours")
+

@@ -66,6 +66,16 @@ def test_command_line_fails_at_once_naming_the_parameter(tmp_path, setting, name
     assert not out.exists(), "nothing may be written before the parameters are valid"
 
 
+def test_a_scene_whose_neighbour_lists_an_int32_cannot_index_is_refused(monkeypatch):
+    # 4e7 particles at 64 slots: 2.6e9 list entries, however much memory the host has
+    from lava_taichi import capacity
+    monkeypatch.setattr(capacity, "available_memory", lambda: 2**50)
+    capacity.check(3e7, 0.5, "a test", 64)  # 1.9e9 entries fit
+    with pytest.raises(ParameterError, match=r"max_neighbours = 64, 2.56e\+09 neighbour-list "
+                                             r"entries, more than the 2147483647"):
+        capacity.check(4e7, 0.5, "a test", 64)
+
+
 @pytest.mark.parametrize("script, settings, message", [
     ("dam_break.py", ["particle_diameter=1e-9"],
      r"particle_diameter = 1e-09 m gives about 1e\+27 particles .* GiB .* use "

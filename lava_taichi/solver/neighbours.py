@@ -26,7 +26,6 @@ What the layout and the lists were measured against: docs/design/neighbours.md.
 
 import taichi as ti
 
-from ..errors import ParameterError
 from .sph_kernel import slope
 from .threads import serial_for
 
@@ -90,10 +89,6 @@ class NeighbourGrid:
         self.bucket = ti.field(ti.i32, capacity)
         self.rank = ti.field(ti.i32, capacity)
         self.order = ti.field(ti.i32, capacity)
-        if capacity * max_neighbours >= 2**31:
-            raise ParameterError(
-                f"max_neighbours = {max_neighbours} times a capacity of {capacity} particles is "
-                f"{capacity * max_neighbours} list entries; at most 2**31 - 1 are indexable")
         # the build's rows, max_neighbours slots a particle, compacted into the lists
         self.candidates = ti.field(ti.i32)
         ti.root.dense(ti.i, capacity).dense(ti.j, max_neighbours).place(self.candidates)
