@@ -56,4 +56,3 @@ def check(particles: float, particle_diameter: float, what: str, max_neighbours:
             f"({what}) and, at max_neighbours = {max_neighbours}, {entries:.3g} neighbour-list "
             f"entries, more than the {MAX_LIST_ENTRIES} an int32 indexes: use "
             f"particle_diameter >= {finest:.2g} m, a smaller scene, or a smaller max_neighbours")
-

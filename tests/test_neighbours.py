@@ -6,13 +6,17 @@ import pytest
 from lava_taichi import backend
 from lava_taichi.solver.neighbours import NeighbourGrid
 from lava_taichi.solver.state import ParticleState
+from lava_taichi.solver.threads import SERIAL_BELOW
 
 
-def brute_force(x, r):
-    d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(-1)
-    close = d2 < r * r
-    np.fill_diagonal(close, False)
-    return [set(np.flatnonzero(row)) for row in close]
+def brute_force(x, r, rows=500):
+    found = []
+    for start in range(0, len(x), rows):  # in blocks of rows: n x n offsets need not fit
+        d2 = ((x[start:start + rows, None, :] - x[None, :, :]) ** 2).sum(-1)
+        close = d2 < r * r
+        close[np.arange(len(close)), np.arange(start, start + len(close))] = False
+        found += [set(np.flatnonzero(row)) for row in close]
+    return found
 
 
 def grid_lists(x, r, reorder, max_neighbours=128):
@@ -38,10 +42,9 @@ def grid_lists(x, r, reorder, max_neighbours=128):
         assert len(set(members)) == len(members), "a neighbour is listed twice"
         by_id[ids[k]] = {int(ids[j]) for j in members}
         # the stored slope is W'(|x|)/|x| of the cubic spline
-        for m, j in enumerate(members):
-            q = np.linalg.norm(positions[k] - positions[j]) / r
-            expected = 48 / (np.pi * r**5) * (3 * q - 2 if q <= 0.5 else -(1 - q) ** 2 / q)
-            assert slopes[first[k] + m] == pytest.approx(expected, rel=1e-5)
+        q = np.linalg.norm(positions[k] - positions[members], axis=1) / r
+        expected = 48 / (np.pi * r**5) * np.where(q <= 0.5, 3 * q - 2, -(1 - q) ** 2 / q)
+        np.testing.assert_allclose(slopes[first[k]: first[k + 1]], expected, rtol=1e-5)
     return [by_id[i] for i in range(len(x))]
 
 
@@ -54,6 +57,14 @@ def test_matches_brute_force_on_random_edge_and_corner_points(rng, reorder):
     corner = np.array([1e3, -1e3, 5e2]) + rng.uniform(-0.15, 0.15, size=(200, 3))
     x = np.concatenate([random, lattice, lattice[:50] + 0.5 * r, corner])
     assert grid_lists(x, r, reorder) == brute_force(x, r)
+
+
+def test_matches_brute_force_above_the_serial_threshold(rng):
+    # 8 000 points, about 30 neighbours each: the build, its prefix sum and the compaction run
+    # on the thread pool (threads.SERIAL_BELOW)
+    x = rng.uniform(0.0, 1.0, size=(8000, 3))
+    assert len(x) >= SERIAL_BELOW
+    assert grid_lists(x, 0.096, True) == brute_force(x, 0.096)
 
 
 def test_hash_collisions_between_distant_cells_add_no_neighbours(rng):

@@ -10,7 +10,8 @@ the wedge and octant tables makes the sum the integral over the union. For parti
 * ``grad[i]``   its gradient (the boundary term of every DFSPH sum over rho0 V_b grad W),
 * ``friction[i]`` the tensor sum_solids (2 G_t + G_n) I + (4 G_n - 2 G_t) n n^T
   (dimensionless, <= 0): the trace of the half-space friction tensor G_t (I - n n^T) + G_n n n^T,
-  the viscosity pair term's integral over the solids at rest, with the friction normal to each
+  the viscosity pair term's integral over the solids at rest (regularized by 0.01 r^2, which
+  the pair term itself is not: viscosity.py), with the friction normal to each
   solid raised to 5 G_n, which the implicit viscosity turns into no-slip friction (viscosity.py
   says why).
 

@@ -32,10 +32,10 @@ class PhaseTimer:
 
 def per_particle_bytes(simulation) -> dict[str, int]:
     """Bytes each particle slot costs, by component, counting every Taichi field whose first
-    dimension is the particle capacity (or one more: the lists' starts), or the capacity times
-    the slots of a neighbour list (the lists and the pairs' couplings), once, with the first
-    component that holds it (state, solvers, neighbour lists, rheology, the step backup's
-    copies)."""
+    dimension is the particle capacity, or a 1-D field of one more (the lists' starts) or of the
+    capacity times the slots of a neighbour list (the lists and the pairs' couplings), once, with
+    the first component that holds it (state, solvers, neighbour lists, rheology, the step
+    backup's copies)."""
     capacity = simulation.state.capacity
     slots = simulation.grid.max_neighbours
     per_slot = {capacity: 1, capacity + 1: 1, capacity * slots: slots}
@@ -52,8 +52,10 @@ def per_particle_bytes(simulation) -> dict[str, int]:
         values += [v for d in values if isinstance(d, list) for v in d]
         values += [v for d in values if isinstance(d, tuple) for v in d]
         for value in values:
-            if isinstance(value, ti.Field) and id(value) not in seen and value.shape \
-                    and value.shape[0] in per_slot:
+            shape = value.shape if isinstance(value, ti.Field) else ()
+            per_particle = shape and (shape[0] == capacity
+                                      or len(shape) == 1 and shape[0] in per_slot)
+            if per_particle and id(value) not in seen:
                 seen.add(id(value))
                 elements = per_slot[value.shape[0]] * int(np.prod(value.shape[1:]))
                 per_entry = getattr(value, "n", 1) * getattr(value, "m", 1)

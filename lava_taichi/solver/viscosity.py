@@ -19,15 +19,16 @@ diagonal blocks.
   particles swings from 1 to 0.36 with their registry (a sheared film ran 29 % faster than
   Nusselt's solution); this one changes by at most 4 %.
 * The pair term has no 0.01 r^2 in its denominator (the paper's eq. 8 has): W'(|x|)/|x| is
-  bounded, and the regularization took 3.7 % off the response to a shear (4.4 % on a bcc
-  lattice), which put a film 12 particles deep 2.5 % ahead of Nusselt's speed. The solid's
-  friction integral keeps it (halfspace.py): without it there too, films 3 and 6 particles deep
-  ran 3.2 and 2.7 % slow instead of 0.7 and 1.4 % (docs/validation/slopes.md).
+  bounded, and the regularization took 3.7 % off the response to a shear in the continuum
+  (2.8 % on a bcc lattice), which put a film 12 particles deep 2.5 % ahead of Nusselt's speed.
+  The solid's friction integral keeps it (halfspace.py): without it there too, films 3 and 6
+  particles deep ran 3.2 and 2.7 % slow instead of 0.7 and 1.4 % (docs/validation/slopes.md).
 * The solid enters with viscosity ``boundary_viscosity`` mu_b, through the harmonic mean
   mu_ib = 2 mu_i mu_b / (mu_i + mu_b), the interface coefficient that keeps shear stress
   continuous across a viscosity jump (Cleary & Monaghan 1999, J. Comput. Phys. 148): it tends
   to 2 mu_i as mu_b grows, so the no-slip friction converges instead of freezing every particle
-  within r of the wall. F_i (boundary.py) is the pair term's integral over the solid at rest,
+  within r of the wall. F_i (boundary.py) is the pair term's integral over the solid at rest
+  (with the 0.01 r^2 the pair term itself no longer has),
   (2 G_t + G_n) I, plus (4 G_n - 2 G_t) n n^T, which brings the friction normal to a solid up
   to the 5 G_n of the projected form (the trace alone let a stiff pool at rest be kicked to
   1.2 mm/s instead of 0.9).
