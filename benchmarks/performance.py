@@ -81,6 +81,12 @@ def phases(particle_diameter: float, steps: int = 40) -> dict:
     }
 
 
+def cylinder_diameter(particles: float) -> float:
+    """The particle diameter at which the dam break's column, a cylinder of aspect 1 with
+    D = 1 m, holds about ``particles``: n d^3 = pi/4 D^3."""
+    return (np.pi / 4 / particles) ** (1 / 3)
+
+
 def scaling(sizes: list[float], steps: int = 6) -> list[dict]:
     """Time per step and per neighbour pass against N. Solver iterations grow with resolution
     (a Jacobi pressure solve needs more sweeps across more layers), so the cost of one pass over
@@ -88,8 +94,7 @@ def scaling(sizes: list[float], steps: int = 6) -> list[dict]:
     rows = []
     script = lt.load_script(SCENE)
     for n in sizes:
-        # a cylinder of aspect 1 holding ~n particles: n d^3 = pi/4 D^3 with D = 1 m
-        d = (np.pi / 4 / n) ** (1 / 3)
+        d = cylinder_diameter(n)
         params = lt.resolve(script.PARAMETERS, {"particle_diameter": d})
         simulation = lt.Simulation(script.build(params))
         simulation.step()  # compile

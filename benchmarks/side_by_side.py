@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import math
 import re
 import statistics
 import subprocess
@@ -32,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from dam_break import RESULTS, ROOT, SCENE
+from performance import cylinder_diameter
 
 from lava_taichi.viz.figures import pyplot, save
 
@@ -119,9 +119,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=8)
     parser.add_argument("--output", default="side_by_side", help="result file stem")
     args = parser.parse_args()
-    d = args.particle_diameter
-    if args.particles:  # n d^3 = pi/4 D^3 with D = 1 m, as performance.scaling
-        d = (math.pi / 4 / args.particles) ** (1 / 3)
+    d = cylinder_diameter(args.particles) if args.particles else args.particle_diameter
     result = compare(args.against, d, args.steps)
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{args.output}.json").write_text(json.dumps(result, indent=2))

@@ -42,17 +42,22 @@ def check(particles: float, particle_diameter: float, what: str, max_neighbours:
     needed = particles * slot_bytes(max_neighbours)
     available = available_memory()
     if needed > available:
-        finest = particle_diameter * (needed / available) ** (1.0 / 3.0)
-        raise ParameterError(
-            f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
-            f"({what}), {needed / 2**30:.3g} GiB at {slot_bytes(max_neighbours)} bytes each, "
-            f"but {available / 2**30:.3g} GiB of memory is available: use particle_diameter >= "
-            f"{finest:.2g} m, or a smaller scene")
+        _refuse(particles, particle_diameter, what, needed / available,
+                f", {needed / 2**30:.3g} GiB at {slot_bytes(max_neighbours)} bytes each, but "
+                f"{available / 2**30:.3g} GiB of memory is available", "or a smaller scene")
     entries = particles * max_neighbours
     if entries > MAX_LIST_ENTRIES:
-        finest = particle_diameter * (entries / MAX_LIST_ENTRIES) ** (1.0 / 3.0)
-        raise ParameterError(
-            f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
-            f"({what}) and, at max_neighbours = {max_neighbours}, {entries:.3g} neighbour-list "
-            f"entries, more than the {MAX_LIST_ENTRIES} an int32 indexes: use "
-            f"particle_diameter >= {finest:.2g} m, a smaller scene, or a smaller max_neighbours")
+        _refuse(particles, particle_diameter, what, entries / MAX_LIST_ENTRIES,
+                f" and, at max_neighbours = {max_neighbours}, {entries:.3g} neighbour-list "
+                f"entries, more than the {MAX_LIST_ENTRIES} an int32 indexes",
+                "a smaller scene, or a smaller max_neighbours")
+
+
+def _refuse(particles: float, particle_diameter: float, what: str, excess: float, why: str,
+            otherwise: str) -> None:
+    """Raise the refusal: ``excess`` times too many particles, so a particle size excess^(1/3)
+    times larger would fit."""
+    finest = particle_diameter * excess ** (1.0 / 3.0)
+    raise ParameterError(
+        f"particle_diameter = {particle_diameter:g} m gives about {particles:.2g} particles "
+        f"({what}){why}: use particle_diameter >= {finest:.2g} m, {otherwise}")
