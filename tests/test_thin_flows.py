@@ -125,3 +125,24 @@ def test_the_lubrication_equation_spreads_a_flat_current_as_huppert_and_keeps_it
     assert film.volume() == pytest.approx(area, rel=1e-3)
     assert film.extent(1e-5)[0] == pytest.approx(1.411 * (9.81 * area**3 * t / (3 * nu)) ** 0.2,
                                                  rel=0.02)
+
+
+def test_the_lubrication_equation_fed_by_a_source_spreads_as_huppert_from_its_first_output():
+    # Huppert (1982, J. Fluid Mech. 121): fed at constant flux Q on a horizontal plane, the
+    # current's radius is r_N = 0.715 (g Q^3 / (3 nu))^(1/8) t^(1/2), approached as the current
+    # outgrows the cells and the source (on this 2 cm grid the wet area's radius runs 8 % ahead
+    # at 25 s, 4 % at 100 s). A first step as long as the output interval, as before the source
+    # limited it, left all of the first output's volume in the source's cells (radius 0.03 m).
+    nu, flux, cell = 1.0, 1e-3, 0.02
+    x = np.arange(-0.8, 0.8, cell) + 0.5 * cell
+    xx, yy = np.meshgrid(x, x)
+    source = np.where(xx**2 + yy**2 < 0.03**2, 1.0, 0.0)
+    source *= flux / (source.sum() * cell * cell)
+    times = [25.0, 100.0]
+    films = lubrication.spread(np.zeros_like(xx), x, x, times, 0.0, nu, source=source)
+    errors = []
+    for film, t in zip(films, times):
+        assert film.volume() == pytest.approx(flux * t, rel=1e-3)
+        radius = math.sqrt((film.h > 2 * film.precursor).sum() * cell * cell / math.pi)
+        errors.append(radius / (0.715 * (9.81 * flux**3 / (3 * nu)) ** 0.125 * t**0.5) - 1)
+    assert abs(errors[0]) < 0.1 and abs(errors[1]) < abs(errors[0])

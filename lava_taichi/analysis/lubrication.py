@@ -100,6 +100,7 @@ def spread(h0: np.ndarray, x: np.ndarray, y: np.ndarray, times, slope_degrees: f
     sin_t, cos_t = math.sin(math.radians(slope_degrees)), math.cos(math.radians(slope_degrees))
     coefficient = g / (3.0 * kinematic_viscosity)
     added = np.zeros_like(h) if source is None else np.asarray(source, dtype=float)
+    feeding = float(added.max())
     results, t = [], 0.0
     for t_out in times:
         while t < t_out - 1e-12:
@@ -109,6 +110,8 @@ def spread(h0: np.ndarray, x: np.ndarray, y: np.ndarray, times, slope_degrees: f
             dt = safety * min(dx * dx, dy * dy) / max(diffusivity, 1e-300)
             if drift > 0:
                 dt = min(dt, safety * dx / drift)
+            if feeding > 0:  # a source fills an empty cell no faster than its film can carry
+                dt = min(dt, safety * float(h.max()) / feeding)
             dt = min(dt, t_out - t)
             h = h + dt * (added - _divergence(h, mobility, dx, dy, sin_t, cos_t))
             h = np.maximum(h, precursor)
