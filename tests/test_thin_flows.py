@@ -115,6 +115,28 @@ def test_a_current_down_a_slope_follows_the_lubrication_equation():
     assert max(r.max_speed for r in records) < 0.1 and records[-1].pushed_out == 0
 
 
+def test_a_runny_current_five_particles_thick_follows_the_lubrication_equation():
+    # glycerol-like (nu = 1e-3 m^2/s) down 4 degrees, 5.1 particles thick at its front, at
+    # g dt^2 / d = 0.47: the resolution and step docs/design/time-stepping.md asks of a runny
+    # flow (at 1.5 mm particles, two thick, the same current runs away from it with the step)
+    d, nu, theta, end, dt = 0.00075, 1e-3, 4.0, 12.0, 0.006
+    width = 5 * bcc_cube_edge(d)
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
+                             "end_time": end, "max_time_step": dt})
+    positions = sampling.box((0, 0, 0), (0.03, width, 0.0045), d)
+    area = len(positions) * d**3 / width
+    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+    scene = Scene("current", params, positions, planes=[floor(0.0)],
+                  gravity_direction=(s, 0.0, -c), period=(0.0, width, 0.0))
+    front, records = final_positions(scene, end)
+    cell = d / 5
+    x = np.arange(-0.05, 0.15, cell) + 0.5 * cell
+    start = np.where((x > 0) & (x < 0.03), area / 0.03, 0.0)[None, :]
+    reference = lubrication.spread(start, x, np.array([0.0]), [end], theta, nu)[0]
+    assert front[:, 0].max() == pytest.approx(reference.extent(1e-3 * d)[0], rel=0.03)
+    assert max(r.max_speed for r in records) < 0.1 and records[-1].pushed_out == 0
+
+
 def test_the_lubrication_equation_spreads_a_flat_current_as_huppert_and_keeps_its_volume():
     # Huppert (1982, J. Fluid Mech. 121): against a wall, x_N = 1.411 (g A^3 t / (3 nu))^(1/5)
     nu, area, t = 0.1, 0.005, 400.0
