@@ -118,7 +118,8 @@ def test_a_current_down_a_slope_follows_the_lubrication_equation():
 def test_a_runny_current_five_particles_thick_follows_the_lubrication_equation():
     # glycerol-like (nu = 1e-3 m^2/s) down 4 degrees, 5.1 particles thick at its front, at
     # g dt^2 / d = 0.47: the resolution and step docs/design/time-stepping.md asks of a runny
-    # flow (at 1.5 mm particles, two thick, the same current runs away from it with the step)
+    # flow (two particles thick, at d = 1.5 mm, the same current's front moves with the step:
+    # -2.2 % at 12 s at dt <= 0.02 s, -5.0 % at 2 ms)
     d, nu, theta, end, dt = 0.00075, 1e-3, 4.0, 12.0, 0.006
     width = 5 * bcc_cube_edge(d)
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,

@@ -18,7 +18,8 @@ time. Its exact limits, which the tests check it against:
 
 ``spread`` integrates the equation on a uniform grid by finite volumes (face fluxes with the
 mobility h^3 averaged over the two cells, the slope term upwinded), explicitly in time at the
-diffusive stability limit, over a precursor film of ``precursor`` m that carries no volume worth
+diffusive stability limit (and, fed by a source, at steps in which it adds at most a fifth of
+the thickest film), over a precursor film of ``precursor`` m that carries no volume worth
 measuring. A grid of one row is a two-dimensional current (no flux across y).
 """
 
