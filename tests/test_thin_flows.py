@@ -96,22 +96,28 @@ def test_a_sheared_film_keeps_its_viscosity_as_its_layers_slide():
     assert np.all(np.abs(speeds[1:] / exact - 1) < 0.10)
 
 
-def test_a_current_down_a_slope_follows_the_lubrication_equation():
-    d, nu, theta, end = 0.01, 0.1, 20.0, 20.0
+def current_fronts(d, nu, theta, end, length, depth, **overrides):
+    """A block ``length`` x ``depth`` released down a slope (periodic across it): its front at
+    ``end``, the lubrication equation's from the same block, and the run's step records."""
     width = 5 * bcc_cube_edge(d)
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
-                             "end_time": end})
-    positions = sampling.box((0, 0, 0), (0.25, width, 0.03), d)
+                             "end_time": end, **overrides})
+    positions = sampling.box((0, 0, 0), (length, width, depth), d)
     area = len(positions) * d**3 / width
     s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
     scene = Scene("current", params, positions, planes=[floor(0.0)],
                   gravity_direction=(s, 0.0, -c), period=(0.0, width, 0.0))
-    front, records = final_positions(scene, end)
+    positions, records = final_positions(scene, end)
     cell = d / 5
-    x = np.arange(-0.5, 1.0, cell) + 0.5 * cell
-    start = np.where((x > 0) & (x < 0.25), area / 0.25, 0.0)[None, :]
+    x = np.arange(-2 * length, 5 * length, cell) + 0.5 * cell
+    start = np.where((x > 0) & (x < length), area / length, 0.0)[None, :]
     reference = lubrication.spread(start, x, np.array([0.0]), [end], theta, nu)[0]
-    assert front[:, 0].max() == pytest.approx(reference.extent(1e-3 * d)[0], rel=0.03)
+    return positions[:, 0].max(), reference.extent(1e-3 * d)[0], records
+
+
+def test_a_current_down_a_slope_follows_the_lubrication_equation():
+    front, lubricated, records = current_fronts(0.01, 0.1, 20.0, 20.0, length=0.25, depth=0.03)
+    assert front == pytest.approx(lubricated, rel=0.03)
     assert max(r.max_speed for r in records) < 0.1 and records[-1].pushed_out == 0
 
 
@@ -120,21 +126,9 @@ def test_a_runny_current_five_particles_thick_follows_the_lubrication_equation()
     # g dt^2 / d = 0.47: the resolution and step docs/design/time-stepping.md asks of a runny
     # flow (two particles thick, at d = 1.5 mm, the same current's front moves with the step:
     # -2.2 % at 12 s at dt <= 0.02 s, -5.0 % at 2 ms)
-    d, nu, theta, end, dt = 0.00075, 1e-3, 4.0, 12.0, 0.006
-    width = 5 * bcc_cube_edge(d)
-    params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
-                             "end_time": end, "max_time_step": dt})
-    positions = sampling.box((0, 0, 0), (0.03, width, 0.0045), d)
-    area = len(positions) * d**3 / width
-    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
-    scene = Scene("current", params, positions, planes=[floor(0.0)],
-                  gravity_direction=(s, 0.0, -c), period=(0.0, width, 0.0))
-    front, records = final_positions(scene, end)
-    cell = d / 5
-    x = np.arange(-0.05, 0.15, cell) + 0.5 * cell
-    start = np.where((x > 0) & (x < 0.03), area / 0.03, 0.0)[None, :]
-    reference = lubrication.spread(start, x, np.array([0.0]), [end], theta, nu)[0]
-    assert front[:, 0].max() == pytest.approx(reference.extent(1e-3 * d)[0], rel=0.03)
+    front, lubricated, records = current_fronts(0.00075, 1e-3, 4.0, 12.0, length=0.03,
+                                                depth=0.0045, max_time_step=0.006)
+    assert front == pytest.approx(lubricated, rel=0.03)
     assert max(r.max_speed for r in records) < 0.1 and records[-1].pushed_out == 0
 
 
