@@ -8,11 +8,22 @@ summary reads every step's record (``StepRecord``) and the fastest speed in each
 
 from __future__ import annotations
 
+import statistics
+
+from ..setup.similarity import vent_depth_scale
+
 # what counts as out of line
 TRANSIENT_RATIO = 10.0        # fastest speed over the run / fastest at any snapshot
 PUSHED_OUT_RATE = 1e-3        # centres put back out of a solid, per particle-step
 UNCONVERGED_SHARE = 0.01      # steps whose solvers missed their tolerance after the retries
 RETRIED_SHARE = 0.05          # steps that had to be retried with a smaller dt
+# lava of constant viscosity fed by a vent whose depth scale (3 mu Q / (rho g))^(1/4) spans
+# fewer particles than THIN_DEPTH, at a median step with g dt^2 / d above LARGE_FALL, runs ahead
+# on a slope (docs/design/time-stepping.md: a current 2.8 particles deep +11.4 % at 0.51 and
+# +7.5 % at 0.16, +4.6 % at 0.026; 4.2 deep within 2.6 % at 0.47). Lava that stiffens (the age
+# and crystal laws) thickens beyond the depth scale of its first viscosity, so is not judged.
+THIN_DEPTH = 4.0
+LARGE_FALL = 0.1
 
 SOLVERS = {"divergence": "max_divergence_iterations", "viscosity": "max_viscosity_iterations",
            "density": "max_density_iterations"}
@@ -25,7 +36,13 @@ def summarize(records, params, snapshot_speeds) -> dict:
     fastest = max(records, key=lambda r: r.max_speed)
     particle_steps = sum(r.particles for r in records)
     last = records[-1]
+    depth = vent_depth_scale(params) if params.rheology == "constant" else None
+    d = params.particle_diameter
     return {
+        "depth_scale": depth,
+        "depth_scale_in_d": None if depth is None else depth / d,
+        "gravity_time": (d / params.gravity) ** 0.5,  # the step that moves a particle by d/2
+        "fall_per_step_in_d": params.gravity * statistics.median(r.dt for r in records) ** 2 / d,
         "steps": len(records),
         "fastest_speed": fastest.max_speed,
         "fastest_speed_time": fastest.time,
@@ -65,6 +82,15 @@ def warnings(summary: dict) -> list[str]:
         found.append(f"{summary['unconverged_steps']} of {steps} steps kept a solver above its "
                      "tolerance after three retries: raise its iteration cap or lower "
                      "max_time_step")
+    depth = summary.get("depth_scale_in_d")
+    if depth is not None and depth < THIN_DEPTH and summary["fall_per_step_in_d"] > LARGE_FALL:
+        found.append(f"the vent's depth scale (3 mu Q / (rho g))^(1/4) is {depth:.2g} particles "
+                     f"and the median step is long enough for g dt^2 to reach "
+                     f"{summary['fall_per_step_in_d']:.2g} of a particle: runny lava that thin "
+                     "runs ahead on a slope at such steps (docs/known-limits.md); use "
+                     f"particle_diameter <= {summary['depth_scale'] / THIN_DEPTH:.3g} m "
+                     f"({THIN_DEPTH:g} particles through it); max_time_step <= "
+                     f"{0.2 * summary['gravity_time']:.3g} s takes part of the error away")
     if summary["retried_steps"] > RETRIED_SHARE * steps:
         found.append(f"{summary['retried_steps']} of {steps} steps had to be retried with a "
                      "smaller dt: lower max_time_step to save the retries")

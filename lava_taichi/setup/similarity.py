@@ -33,11 +33,26 @@ class FlowScales:
     duration: float      # T / t0
 
 
+def depth_scale(flux: float, viscosity: float, density: float, gravity: float) -> float:
+    """h0 = (3 mu Q / (rho g))^(1/4) (m): the depth of a flow fed at flux Q (m^3/s), on a
+    slope as on a plane (Huppert 1982's dome height scale is the same)."""
+    return (3.0 * viscosity / (density * gravity) * flux) ** 0.25
+
+
+def vent_depth_scale(params) -> float | None:
+    """h0 of a scene's vent (``vent_radius`` at ``vent_velocity``), None without one."""
+    radius, velocity = params.get("vent_radius"), params.get("vent_velocity")
+    if not radius or not velocity:
+        return None
+    return depth_scale(math.pi * radius**2 * velocity, params.viscosity, params.density,
+                       params.gravity)
+
+
 def flow_scales(flux: float, viscosity: float, viscosity_rate: float, density: float,
                 gravity: float, slope: float, vent_radius: float, duration: float) -> FlowScales:
     """The scales above for flux Q (m^3/s), mu* (Pa s), alpha (Pa), rho, g, slope s = tan(theta),
     the vent's radius (m) and the run's duration T (s)."""
-    depth = (3.0 * viscosity / (density * gravity) * flux) ** 0.25
+    depth = depth_scale(flux, viscosity, density, gravity)
     length = depth / slope
     time = length**2 * depth / flux
     speed = flux / (length * depth)
