@@ -86,8 +86,9 @@ def warnings(summary: dict) -> list[str]:
     if depth is not None and depth < THIN_DEPTH and summary["fall_per_step_in_d"] > LARGE_FALL:
         found.append(f"the vent's depth scale (3 mu Q / (rho g))^(1/4) is {depth:.2g} particles "
                      f"and the median step is long enough for g dt^2 to reach "
-                     f"{summary['fall_per_step_in_d']:.2g} of a particle: lava of constant viscosity this thin "
-                     "runs ahead on a slope at such steps (docs/known-limits.md); use "
+                     f"{summary['fall_per_step_in_d']:.2g} of a particle: lava of constant "
+                     "viscosity this thin runs ahead on a slope at such steps "
+                     "(docs/known-limits.md); use "
                      f"particle_diameter <= {summary['depth_scale'] / THIN_DEPTH:.3g} m "
                      f"({THIN_DEPTH:g} particles through it); max_time_step <= "
                      f"{0.2 * summary['gravity_time']:.3g} s takes part of the error away")
