@@ -33,26 +33,11 @@ class FlowScales:
     duration: float      # T / t0
 
 
-def depth_scale(flux: float, viscosity: float, density: float, gravity: float) -> float:
-    """h0 = (3 mu Q / (rho g))^(1/4) (m): the depth of a flow fed at flux Q (m^3/s), on a
-    slope as on a plane (Huppert 1982's dome height scale is the same)."""
-    return (3.0 * viscosity / (density * gravity) * flux) ** 0.25
-
-
-def vent_depth_scale(params) -> float | None:
-    """h0 of a scene's vent (``vent_radius`` at ``vent_velocity``), None without one."""
-    radius, velocity = params.get("vent_radius"), params.get("vent_velocity")
-    if not radius or not velocity:
-        return None
-    return depth_scale(math.pi * radius**2 * velocity, params.viscosity, params.density,
-                       params.gravity)
-
-
 def flow_scales(flux: float, viscosity: float, viscosity_rate: float, density: float,
                 gravity: float, slope: float, vent_radius: float, duration: float) -> FlowScales:
     """The scales above for flux Q (m^3/s), mu* (Pa s), alpha (Pa), rho, g, slope s = tan(theta),
     the vent's radius (m) and the run's duration T (s)."""
-    depth = depth_scale(flux, viscosity, density, gravity)
+    depth = (3.0 * viscosity / (density * gravity) * flux) ** 0.25
     length = depth / slope
     time = length**2 * depth / flux
     speed = flux / (length * depth)
@@ -66,3 +51,11 @@ def vent_flow_scales(params, slope: float) -> FlowScales:
     flux = math.pi * params.vent_radius**2 * params.vent_velocity
     return flow_scales(flux, params.viscosity, params.viscosity_rate, params.density,
                        params.gravity, slope, params.vent_radius, params.end_time)
+
+
+def vent_depth_scale(params) -> float | None:
+    """h0 (m) of a scene's vent, None without one: the depth of its flow on a slope as on a
+    plane (Huppert 1982's dome height scale is the same), so any slope gives it."""
+    if not params.get("vent_radius") or not params.get("vent_velocity"):
+        return None
+    return vent_flow_scales(params, slope=1.0).depth
