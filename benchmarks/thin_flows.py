@@ -1,6 +1,6 @@
 """Flows on inclines with a few particles through their depth: against exact and reference answers.
 
-    python benchmarks/thin_flows.py [--quick] [--skip-dam-break]
+    python benchmarks/thin_flows.py [--quick] [--skip-dam-break] [--sections films ...]
 
 1. The turned scene: a block of lava released on a plane tilted by theta (and on a terrain
    heightfield of that plane) with gravity vertical, against the same block on a horizontal
@@ -8,7 +8,9 @@
    flat frame, in particle diameters) after 1 s.
 2. The steady film (Nusselt): a periodic layer of 3, 6 and 12 particle layers on a no-slip
    floor, gravity turned by theta (2, 10, 30 degrees), nu from 1e-3 to 1 m^2/s; its mean speed
-   after three viscous times h^2 / nu against g sin(theta) h^2 / (3 nu).
+   after three viscous times h^2 / nu against g sin(theta) h^2 / (3 nu), and, where the film
+   reaches a strain of 12 in at most 10 000 more steps, its mean and range over strains 6-12
+   (the sheared reading: its lattice slid out of register).
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -37,6 +39,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 RHO = 1000.0
+SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
+MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
+SHEAR_SAMPLES = 24  # mean speeds read over a film's run
+SECTIONS = ("turned", "films", "currents", "dam_breaks")
 
 
 def turned(theta: float, surface: str) -> dict:
@@ -77,8 +83,11 @@ def turned(theta: float, surface: str) -> dict:
             "wall_time": time.perf_counter() - started}
 
 
-def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0) -> dict:
-    """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's."""
+def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
+         sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS) -> dict:
+    """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
+    ``viscous_times`` h^2 / nu and, where it takes at most ``max_sheared_steps`` more steps,
+    once sheared out of its start lattice (see ``sheared_reading``)."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -90,25 +99,61 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     length = 5 * edge  # the lattice's period, and at least three support radii
     depth = layers * 0.5 * edge
     end = viscous_times * depth**2 / nu
+    viscous_time = end / viscous_times
+    max_time_step = end / 60
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
-                             "end_time": end, "max_time_step": end / 60})
+                             "end_time": end, "max_time_step": max_time_step})
     angle = math.radians(theta)
     scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
                   planes=[floor(0.0)], gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
                   period=(length, length, 0.0))
     started = time.perf_counter()
     simulation = lt.Simulation(scene)
-    simulation.run(until=end)
-    ds = simulation.dataset()
-    thickness = len(ds["position"]) * d**3 / length**2
+    thickness = simulation.particle_count * d**3 / length**2
     exact = lubrication.nusselt_mean_speed(thickness, theta, nu)
+
+    def error() -> float:
+        return float(simulation.state.v.to_numpy()[:simulation.state.n, 0].mean() / exact - 1)
+
+    # the strain: the film's mean displacement over the floor in film depths, u t / h
+    sheared_end = max(end, sheared_strain * thickness / exact)
+    sheared = (sheared_end - end) / max_time_step <= max_sheared_steps
+    due = list(np.linspace(0.0, sheared_end if sheared else end, SHEAR_SAMPLES + 1)[1:])
+    series = []
+
+    def read(record) -> None:  # read where the steps fall, so the sampling changes no step
+        if due and record.time >= due[0] * (1 - 1e-9):
+            while due and record.time >= due[0] * (1 - 1e-9):
+                due.pop(0)
+            series.append({"time": record.time, "strain": exact * record.time / thickness,
+                           "error": error()})
+
+    simulation.run(until=end, on_step=read)
+    at_end = error()
+    if sheared:
+        simulation.run(until=sheared_end, on_step=read)
     records = simulation.records
     return {"layers": layers, "slope": theta, "nu": nu, "particle_diameter": d,
-            "thickness_in_d": thickness / d, "mean_speed": float(ds["velocity"].values[:, 0].mean()),
-            "nusselt": exact, "error": float(ds["velocity"].values[:, 0].mean() / exact - 1),
+            "thickness_in_d": thickness / d, "nusselt": exact, "error": at_end,
+            "strain": exact * end / thickness, "series": series,
+            **(sheared_reading(series, viscous_time) if sheared else {}),
             "steps": simulation.steps, "max_speed": max(r.max_speed for r in records),
             "unconverged": sum(r.unconverged for r in records),
             "wall_time": time.perf_counter() - started}
+
+
+def sheared_reading(series: list[dict], viscous_time: float) -> dict:
+    """The film's error once its lattice has slid out of register: a film first runs at
+    Nusselt's speed in the lattice it started in, then, over its first strains, its layers slide
+    over one another and re-form, and its speed swings (docs/validation/slopes.md). The reading is
+    the mean and range of the error over the second half of a run to SHEARED_STRAIN, and no
+    earlier than two viscous times (the slowest viscous mode of the start, exp(-pi^2 t /
+    (4 t_nu)), is then below 1 %)."""
+    last = series[-1]["time"]
+    window = [row["error"] for row in series
+              if row["time"] >= max(0.5 * last, 2.0 * viscous_time)]
+    return {"sheared_error": float(np.mean(window)), "sheared_range": [min(window), max(window)],
+            "sheared_strain": series[-1]["strain"]}
 
 
 def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length: float = 0.25,
@@ -156,6 +201,11 @@ def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length
             "wall_time": time.perf_counter() - started}
 
 
+def commit_of_head() -> str:
+    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                          text=True).stdout.strip()
+
+
 def in_own_process(function: str, **kwargs) -> dict:
     """Each run in a fresh process (Taichi never frees a finished simulation's fields); a run
     that stops (a blow-up the retries did not cure) is recorded with its message."""
@@ -172,14 +222,22 @@ def plot(results: dict, path: Path) -> None:
     from lava_taichi.viz.figures import pyplot, save
 
     plt = pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))
+    fig, axes = plt.subplots(1, 4, figsize=(21, 4.5))
     for (theta, nu), marker in zip(sorted({(r["slope"], r["nu"]) for r in results["films"]}),
                                    "os^vD<>p*hxX"):
         rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)
                        and "failed" not in r), key=lambda r: r["layers"])
         axes[0].plot([r["thickness_in_d"] for r in rows], [100 * abs(r["error"]) for r in rows],
                      marker=marker, label=f"{theta:g} deg, nu = {nu:g}")
-    axes[0].set_title("steady film: |mean speed / Nusselt - 1|")
+    axes[0].set_title("steady film after 3 viscous times: |mean speed / Nusselt - 1|")
+    for r in results["films"]:
+        if "sheared_error" in r:
+            axes[3].plot([p["strain"] for p in r["series"]], [100 * p["error"] for p in r["series"]],
+                         ".-", label=f"{r['layers']} layers, {r['slope']:g} deg, nu = {r['nu']:g}")
+    axes[3].axhline(0, color="k", lw=0.5)
+    axes[3].set_xscale("log")
+    axes[3].set_title("films sheared out of their lattice: error against strain")
+    axes[3].set_xlabel("strain u t / h")
     for run in results["currents"]:
         label = f"{run['slope']:g} deg, d = {run['particle_diameter']:g} m"
         thick = [r["front_thickness_in_d"] for r in run["times"]]
@@ -204,6 +262,7 @@ def plot(results: dict, path: Path) -> None:
     axes[2].set_xlabel("1 / particle diameter (1/m)")
     for ax in axes[:2]:
         ax.set_xlabel("particles through the depth (thickness / d)")
+    axes[3].set_ylim(-30, 30)
     for ax in axes:
         ax.set_ylabel("error (%)")
         ax.grid(True, alpha=0.3)
@@ -218,35 +277,43 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true",
                         help="one slope and viscosity for the film, d = 0.01 m for the current")
     parser.add_argument("--skip-dam-break", action="store_true")
+    parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS),
+                        help="run only these; the others are kept from the results file")
     parser.add_argument("--one", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
         job = json.loads(args.one)
         print(json.dumps(globals()[job["function"]](**job["kwargs"])))
         return
-    results = {"turned": [], "films": [], "currents": [], "dam_breaks": []}
-    for theta in (2.0, 10.0, 30.0):
+    out = ROOT / "benchmarks" / "results"
+    earlier = out / "thin_flows.json"
+    results = json.loads(earlier.read_text()) if earlier.exists() else {}
+    results.update({section: [] for section in args.sections})
+    # the commit each section was run at (a file from before sections ran all at "commit")
+    results.setdefault("commits", dict.fromkeys(SECTIONS, results.get("commit")))
+    results["commits"].update(dict.fromkeys(args.sections, commit_of_head()))
+    for theta in (2.0, 10.0, 30.0) if "turned" in args.sections else ():
         for surface in ("plane", "terrain"):
             row = in_own_process("turned", theta=theta, surface=surface)
             results["turned"].append(row)
             print(f"turned {surface} {theta:g} deg: {row['difference_in_d']:.2e} d", flush=True)
     slopes, viscosities = ((10.0,), (0.1,)) if args.quick else ((2.0, 10.0, 30.0),
                                                                (1e-3, 1e-2, 1e-1, 1.0))
-    for theta in slopes:
+    for theta in slopes if "films" in args.sections else ():
         for nu in viscosities:
             for layers in (3, 6, 12):
                 row = {"slope": theta, **in_own_process("film", layers=layers, theta=theta, nu=nu)}
                 results["films"].append(row)
                 print(f"film {layers} layers {theta:g} deg nu {nu:g}: {100 * row['error']:+.2f} % "
                       f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
-    for theta in (5.0, 20.0):
+    for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
             results["currents"].append(row)
             print(f"current {theta:g} deg d {d:g}: " + ", ".join(
                 f"{100 * r['error']:+.1f} % at {r['front_thickness_in_d']:.1f} d"
                 for r in row["times"]) + f" ({row['wall_time']:.0f} s)", flush=True)
-    if not args.skip_dam_break:
+    if "dam_breaks" in args.sections and not args.skip_dam_break:
         from dam_break import run_lava_taichi
 
         for mu in (1e3, 1e2):
@@ -256,14 +323,23 @@ def main() -> None:
                 print(f"dam break mu {mu:g} d {d:g}: front {100 * row['front_error']:+.2f} % "
                       f"profile {100 * row['profile_error']:.2f} % ({row['wall_time']:.1f} s)",
                       flush=True)
-    out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()
-    results["commit"] = commit
-    (out / "thin_flows.json").write_text(json.dumps(results, indent=2))
+    results.pop("commit", None)
+    earlier.write_text(json.dumps(results, indent=2))
     plot(results, out / "thin_flows.png")
     print_tables(results)
+
+
+def film_cell(row: dict) -> str:
+    """A film's error after three viscous times (the strain then) and, in brackets, its sheared
+    reading: the mean and range over strains 6-12."""
+    if "failed" in row:
+        return "stopped"
+    cell = f"{100 * row['error']:+.2f} % (S {row['strain']:.2g})"
+    if "sheared_error" in row:
+        low, high = row["sheared_range"]
+        cell += f" [{100 * row['sheared_error']:+.1f} %, {100 * low:+.1f}..{100 * high:+.1f}]"
+    return cell
 
 
 def print_tables(results: dict) -> None:
@@ -271,6 +347,8 @@ def print_tables(results: dict) -> None:
     print("|---|---|---|")
     for r in results["turned"]:
         print(f"| {r['slope']:g} deg | {r['surface']} | {r['difference_in_d']:.1e} d |")
+    print("\nFilms: the error after three viscous times (S: the strain u t / h then) [sheared: "
+          "the mean, and the range, over strains 6-12]")
     print("\n| slope | nu (m^2/s) | 3 layers | 6 layers | 12 layers | wall (s) |")
     print("|---|---|---|---|---|---|")
     for theta in sorted({r["slope"] for r in results["films"]}):
@@ -278,9 +356,8 @@ def print_tables(results: dict) -> None:
             rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)),
                           key=lambda r: r["layers"])
             if rows:
-                print(f"| {theta:g} deg | {nu:g} | " + " | ".join(
-                    "stopped" if "failed" in r else f"{100 * r['error']:+.2f} %" for r in rows)
-                    + f" | {np.nansum([r['wall_time'] for r in rows]):.0f} |")
+                print(f"| {theta:g} deg | {nu:g} | " + " | ".join(map(film_cell, rows))
+                      + f" | {np.nansum([r['wall_time'] for r in rows]):.0f} |")
     print("\n| slope | d (m) | front against lubrication (similarity), thickness at the front "
           "| wall (s) |")
     print("|---|---|---|---|")
