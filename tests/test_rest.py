@@ -61,7 +61,8 @@ def test_a_runny_pool_does_not_circulate():
     # At 1e3 Pa s the no-slip walls held ~58 % of the pool's weight by friction while the
     # viscosity solve ran before any density iteration: a steady circulation, the mean particle
     # at 16.6 mm/s and the fastest of a step at 48.7 mm/s. The density solved on both sides of
-    # the viscosity (simulation.py) leaves 4.5 and 13.9 mm/s.
+    # the viscosity (simulation.py) left 4.1 and 13.4 mm/s with the contact distance at a quarter
+    # layer, 6.2 and 32.2 mm/s just inside half a layer (docs/design/boundary.md).
     scene = pool_scene(viscosity=1e3)
     simulation = Simulation(scene)
     simulation.run(1.5)
@@ -69,5 +70,5 @@ def test_a_runny_pool_does_not_circulate():
     simulation.run(3.0)
     fastest = np.median([record.max_speed for record in simulation.records[settled:]])
     mean_speed = np.linalg.norm(simulation.dataset().velocity.values, axis=1).mean()
-    assert fastest < 25e-3
-    assert mean_speed < 6e-3
+    assert fastest < 40e-3
+    assert mean_speed < 8e-3

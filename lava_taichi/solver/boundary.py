@@ -19,7 +19,7 @@ Contact. The pressure solve keeps lava out of a solid only where the lava is com
 particle with few neighbours (the toe of a thin current, the rim of a vent) has too little
 density to feel the solid's volume, sinks, and its centre ends inside. So before particles
 move, the velocity towards each solid is limited so that no centre comes closer than
-``contact_distance`` (a quarter of a lattice layer: simulation.py) or, already closer, moves no
+``contact_distance`` (just inside half a lattice layer: simulation.py) or, already closer, moves no
 further in: the kinematic no-penetration condition imposed on the predicted position, as the
 direct forcing of Ihmsen et al. (2010, "Boundary handling and adaptive time-stepping for
 PCISPH"). A centre that still ends inside (a terrain's

@@ -72,14 +72,16 @@ SPEED_BOUND_FACTOR = 2.0
 # A rejected step whose fastest particle gained speed at no more than this many g is a fall
 # or a slide: it is retried at the step its acceleration allows (Simulation._retry_dt).
 FALL_ACCELERATION = 2.0
-# No centre comes closer to a solid than this many lattice layers (boundary.py): a margin for
-# round-off and a terrain's curvature. Half a layer, where a lattice's lowest layer rests, held
-# the dam break's toe up and shortened its front by 1.5 % (d = 0.05 m); a quarter moved it by
-# less than its repeat noise.
-CONTACT_LAYERS = 0.25
+# No centre comes closer to a solid than this many lattice layers (boundary.py): just inside
+# half a layer, where a lattice's lowest layer rests. Sheared, the lowest layer sinks to whatever
+# the limit allows and slips there: with a quarter layer (0.16 d) a film three layers deep, sheared
+# out of its lattice, ran 6-16 % ahead of Nusselt's speed, here 0.5-7 %. At half a layer exactly
+# the limit holds a resting layer itself, and a viscous pool at rest stirred (docs/design/boundary.md).
+CONTACT_LAYERS = 0.45
 # Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
-# on the resting pools and the dam-break columns measured (d = 0.05-0.1 m); the rest is a margin.
-SETTLE_PASSES = 8
+# on the dam-break columns measured (d = 0.05-0.1 m); the resting pool in a box needs more than
+# eight with the contact distance just inside half a layer; the rest is a margin.
+SETTLE_PASSES = 16
 # The density solve before the viscosity solve only has to take the weight off the viscosity
 # solve (the solve after it meets density_tolerance): it stops at a mean density error of
 # BALANCE_FRACTION g dt^2 / d, what a fall of this fraction of g dt gives over one diameter
