@@ -10,7 +10,8 @@
    floor, gravity turned by theta (2, 10, 30 degrees), nu from 1e-3 to 1 m^2/s; its mean speed
    after three viscous times h^2 / nu against g sin(theta) h^2 / (3 nu), and, where the film
    reaches a strain of 12 in at most 10 000 more steps, its mean and range over strains 6-12
-   (the sheared reading: its lattice slid out of register).
+   (the sheared reading: its lattice slid out of register); and the films at nu = 0.1 m^2/s,
+   10 degrees, sheared so (their film-table runs are not), at g dt^2 / d = 0.03.
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -42,7 +43,8 @@ RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
-SECTIONS = ("turned", "films", "currents", "dam_breaks")
+SECTIONS = ("turned", "films", "sheared", "currents", "dam_breaks")
+SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
 
 
 def turned(theta: float, surface: str) -> dict:
@@ -84,10 +86,12 @@ def turned(theta: float, surface: str) -> dict:
 
 
 def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
-         sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS) -> dict:
+         sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
+         max_time_step: float | None = None) -> dict:
     """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
     ``viscous_times`` h^2 / nu and, where it takes at most ``max_sheared_steps`` more steps,
-    once sheared out of its start lattice (see ``sheared_reading``)."""
+    once sheared out of its start lattice (see ``sheared_reading``); Delta t is capped at
+    ``max_time_step`` (default a sixtieth of the viscous times)."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -100,7 +104,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     depth = layers * 0.5 * edge
     end = viscous_times * depth**2 / nu
     viscous_time = end / viscous_times
-    max_time_step = end / 60
+    max_time_step = end / 60 if max_time_step is None else max_time_step
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
                              "end_time": end, "max_time_step": max_time_step})
     angle = math.radians(theta)
@@ -230,7 +234,7 @@ def plot(results: dict, path: Path) -> None:
         axes[0].plot([r["thickness_in_d"] for r in rows], [100 * abs(r["error"]) for r in rows],
                      marker=marker, label=f"{theta:g} deg, nu = {nu:g}")
     axes[0].set_title("steady film after 3 viscous times: |mean speed / Nusselt - 1|")
-    for r in results["films"]:
+    for r in results["films"] + results.get("sheared", []):
         if "sheared_error" in r:
             axes[3].plot([p["strain"] for p in r["series"]], [100 * p["error"] for p in r["series"]],
                          ".-", label=f"{r['layers']} layers, {r['slope']:g} deg, nu = {r['nu']:g}")
@@ -306,6 +310,15 @@ def main() -> None:
                 results["films"].append(row)
                 print(f"film {layers} layers {theta:g} deg nu {nu:g}: {100 * row['error']:+.2f} % "
                       f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
+    for layers in (3, 6, 12) if "sheared" in args.sections and not args.quick else ():
+        # the film table's films at nu >= 0.1 are not sheared by three viscous times: these are,
+        # at a step of g dt^2 / d = SHEARED_FALL
+        step = math.sqrt(SHEARED_FALL * 0.01 / 9.81)
+        row = in_own_process("film", layers=layers, theta=10.0, nu=0.1, max_time_step=step,
+                             max_sheared_steps=10**6)
+        results["sheared"].append(row)
+        print(f"sheared film {layers} layers 10 deg nu 0.1: {100 * row['sheared_error']:+.2f} % "
+              f"({row['wall_time']:.1f} s)", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -358,6 +371,15 @@ def print_tables(results: dict) -> None:
             if rows:
                 print(f"| {theta:g} deg | {nu:g} | " + " | ".join(map(film_cell, rows))
                       + f" | {np.nansum([r['wall_time'] for r in rows]):.0f} |")
+    if results.get("sheared"):
+        print("\nFilms at nu = 0.1 m^2/s, 10 deg, sheared to a strain of 12 (g dt^2 / d = "
+              f"{SHEARED_FALL:g}): the mean error, and its range, over strains 6-12")
+        print("\n| layers | sheared error | range | steps | wall (s) |")
+        print("|---|---|---|---|---|")
+        for r in results["sheared"]:
+            low, high = r["sheared_range"]
+            print(f"| {r['layers']} | {100 * r['sheared_error']:+.1f} % | {100 * low:+.1f}.."
+                  f"{100 * high:+.1f} % | {r['steps']} | {r['wall_time']:.0f} |")
     print("\n| slope | d (m) | front against lubrication (similarity), thickness at the front "
           "| wall (s) |")
     print("|---|---|---|---|")
