@@ -55,13 +55,15 @@ def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
     assert np.abs(found - expected).max() < 1e-6 * d
 
 
-def film_speed(layers, theta, nu, viscous_times, samples, d=0.01):
-    """Mean speeds of a periodic film over time, and Nusselt's."""
+def film_speed(layers, theta, nu, viscous_times, samples, d=0.01, max_time_step=None):
+    """Mean speeds of a periodic film over time, and Nusselt's (Delta t capped at a twentieth of
+    a viscous time unless ``max_time_step`` is given)."""
     edge = bcc_cube_edge(d)
     length, depth = 5 * edge, layers * 0.5 * edge
     end = viscous_times * depth**2 / nu
+    step = end / (20 * viscous_times) if max_time_step is None else max_time_step
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
-                             "end_time": end, "max_time_step": end / (20 * viscous_times)})
+                             "end_time": end, "max_time_step": step})
     s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
     scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
                   planes=[floor(0.0)], gravity_direction=(s, 0.0, -c), period=(length, length, 0))
@@ -81,8 +83,9 @@ def test_a_steady_film_moves_at_nusselts_mean_speed():
 
 
 def test_a_film_twelve_particles_deep_moves_at_nusselts_speed_within_one_percent():
-    # measured +0.07 %; +2.47 % with the paper's 0.01 r^2 in the pair term's denominator, which
-    # took 3.7 % off the viscous response in the film's body
+    # measured -0.88 % (+0.07 % with the contact distance at a quarter layer); +2.47 % with the
+    # paper's 0.01 r^2 in the pair term's denominator, which took 3.7 % off the viscous response
+    # in the film's body
     speeds, exact = film_speed(layers=12, theta=10.0, nu=0.1, viscous_times=3.0, samples=1)
     assert speeds[-1] == pytest.approx(exact, rel=0.01)
 
@@ -94,6 +97,20 @@ def test_a_sheared_film_keeps_its_viscosity_as_its_layers_slide():
     # (Weiler) form 15-33 % fast
     speeds, exact = film_speed(layers=12, theta=30.0, nu=0.1, viscous_times=8.0, samples=4)
     assert np.all(np.abs(speeds[1:] / exact - 1) < 0.10)
+
+
+def test_a_film_sheared_out_of_its_lattice_keeps_nusselts_speed():
+    # Six layers at nu = 0.1 m^2/s and 10 degrees, run on to a mean strain u t / h of 12 (three
+    # viscous times carry it 0.009: the film above is still in its start lattice), at
+    # g dt^2 / d = 0.03. Over strains 6-12 measured +0.5 % here (+0.1 %, range -0.8..+0.8 %, in
+    # benchmarks/thin_flows.py); with the contact distance at a quarter layer the lowest layer
+    # sank to 0.16 d and slipped there: the film ran 3-11 % fast, +3.5 % here
+    layers, theta, nu, d = 6, 10.0, 0.1, 0.01
+    depth = layers * 0.5 * bcc_cube_edge(d)
+    strain_per_viscous_time = 9.81 * math.sin(math.radians(theta)) * depth**3 / (3 * nu**2)
+    speeds, exact = film_speed(layers, theta, nu, viscous_times=12 / strain_per_viscous_time,
+                               samples=8, max_time_step=math.sqrt(0.03 * d / 9.81))
+    assert speeds[4:].mean() == pytest.approx(exact, rel=0.02)
 
 
 def current_fronts(d, nu, theta, end, length, depth, **overrides):
