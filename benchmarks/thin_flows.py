@@ -236,8 +236,9 @@ def plot(results: dict, path: Path) -> None:
     axes[0].set_title("steady film after 3 viscous times: |mean speed / Nusselt - 1|")
     for r in results["films"] + results.get("sheared", []):
         if "sheared_error" in r:
-            axes[3].plot([p["strain"] for p in r["series"]], [100 * p["error"] for p in r["series"]],
-                         ".-", label=f"{r['layers']} layers, {r['slope']:g} deg, nu = {r['nu']:g}")
+            series = r["series"]
+            axes[3].plot([p["strain"] for p in series], [100 * p["error"] for p in series], ".-",
+                         label=f"{r['layers']} layers, {r['slope']:g} deg, nu = {r['nu']:g}")
     axes[3].axhline(0, color="k", lw=0.5)
     axes[3].set_xscale("log")
     axes[3].set_title("films sheared out of their lattice: error against strain")

@@ -74,9 +74,10 @@ SPEED_BOUND_FACTOR = 2.0
 FALL_ACCELERATION = 2.0
 # No centre comes closer to a solid than this many lattice layers (boundary.py): just inside
 # half a layer, where a lattice's lowest layer rests. Sheared, the lowest layer sinks to whatever
-# the limit allows and slips there: with a quarter layer (0.16 d) a film three layers deep, sheared
-# out of its lattice, ran 6-16 % ahead of Nusselt's speed, here 0.5-7 %. At half a layer exactly
-# the limit holds a resting layer itself, and a viscous pool at rest stirred (docs/design/boundary.md).
+# the limit allows and slips there: with a quarter layer (0.16 d) a film three layers deep,
+# sheared out of its lattice, ran 6-16 % ahead of Nusselt's speed, here 0.5-7 %. At half a layer
+# exactly the limit holds a resting layer itself, and a viscous pool at rest stirred
+# (docs/design/boundary.md).
 CONTACT_LAYERS = 0.45
 # Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
 # on the dam-break columns measured (d = 0.05-0.1 m); the resting pool in a box needs more than
