@@ -22,11 +22,12 @@ import argparse
 import json
 import math
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+from own_process import RunFailed, run_one
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -103,12 +104,12 @@ def reference(end: float, samples: int, cell: float) -> list[dict]:
 
 
 def in_own_process(**kwargs) -> dict:
-    """Each SPH run in a fresh process (Taichi never frees a finished simulation's fields)."""
-    command = [sys.executable, str(Path(__file__).resolve()), "--one", json.dumps(kwargs)]
-    done = subprocess.run(command, capture_output=True, text=True)
-    if done.returncode != 0:
-        return {**kwargs, "failed": done.stderr.strip().splitlines()[-1]}
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    """Each SPH run in a fresh process (own_process.py); a run that stops is recorded with its
+    message."""
+    try:
+        return run_one(__file__, kwargs)
+    except RunFailed as failed:
+        return {**kwargs, "failed": str(failed)}
 
 
 def plot(results: dict, path: Path) -> None:

@@ -39,6 +39,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from own_process import RunFailed, run_one  # noqa: E402
+
 RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
@@ -211,15 +213,12 @@ def commit_of_head() -> str:
 
 
 def in_own_process(function: str, **kwargs) -> dict:
-    """Each run in a fresh process (Taichi never frees a finished simulation's fields); a run
-    that stops (a blow-up the retries did not cure) is recorded with its message."""
-    command = [sys.executable, str(Path(__file__).resolve()), "--one",
-               json.dumps({"function": function, "kwargs": kwargs})]
-    done = subprocess.run(command, capture_output=True, text=True)
-    if done.returncode != 0:
-        return {**kwargs, "failed": done.stderr.strip().splitlines()[-1], "error": math.nan,
-                "wall_time": math.nan}
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    """Each run in a fresh process (own_process.py); a run that stops is recorded with its
+    message."""
+    try:
+        return run_one(__file__, {"function": function, "kwargs": kwargs})
+    except RunFailed as failed:
+        return {**kwargs, "failed": str(failed), "error": math.nan, "wall_time": math.nan}
 
 
 def plot(results: dict, path: Path) -> None:
@@ -311,11 +310,12 @@ def main() -> None:
                 results["films"].append(row)
                 print(f"film {layers} layers {theta:g} deg nu {nu:g}: {100 * row['error']:+.2f} % "
                       f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
+    # the film table's films at nu >= 0.1 are not sheared by three viscous times: these are, at a
+    # step of g dt^2 / d = SHEARED_FALL
+    d = 0.01
+    step = math.sqrt(SHEARED_FALL * d / 9.81)
     for layers in (3, 6, 12) if "sheared" in args.sections and not args.quick else ():
-        # the film table's films at nu >= 0.1 are not sheared by three viscous times: these are,
-        # at a step of g dt^2 / d = SHEARED_FALL
-        step = math.sqrt(SHEARED_FALL * 0.01 / 9.81)
-        row = in_own_process("film", layers=layers, theta=10.0, nu=0.1, max_time_step=step,
+        row = in_own_process("film", layers=layers, theta=10.0, nu=0.1, d=d, max_time_step=step,
                              max_sheared_steps=10**6)
         results["sheared"].append(row)
         print(f"sheared film {layers} layers 10 deg nu 0.1: {100 * row['sheared_error']:+.2f} % "
