@@ -30,6 +30,7 @@ import lava_taichi as lt
 from lava_taichi.analysis import huppert
 from lava_taichi.setup import sampling
 from lava_taichi.viz.figures import pyplot, save
+from own_process import run_one
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -43,10 +44,7 @@ PRELOAD = "/lib/x86_64-linux-gnu/libGLdispatch.so.0"
 def run_lava_taichi(d: float, overrides: dict, label: str = "lava_taichi") -> dict:
     """One run in a fresh process, as the reference runs: Taichi never frees the fields of a
     finished simulation, and the later runs of one process ran up to 20 % slower."""
-    command = [sys.executable, str(Path(__file__).resolve()), "--one", json.dumps(
-        {"particle_diameter": d, "overrides": overrides, "label": label})]
-    out = subprocess.run(command, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    return run_one(__file__, {"particle_diameter": d, "overrides": overrides, "label": label})
 
 
 def one_run(d: float, overrides: dict, label: str) -> dict:
