@@ -11,13 +11,17 @@
    after three viscous times h^2 / nu against g sin(theta) h^2 / (3 nu), and, where the film
    reaches a strain of 12 in at most 10 000 more steps, its mean and range over strains 6-12
    (the sheared reading: its lattice slid out of register); and the films at nu = 0.1 m^2/s,
-   10 degrees, sheared so (their film-table runs are not), at g dt^2 / d = 0.03.
+   10 degrees, sheared so (their film-table runs are not), at g dt^2 / d = 0.03; and the
+   stiffest films, nu = 1, 10, 100 m^2/s, for 60 steps at that step and at the table's.
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
    Huppert's (1982) similarity solution x_N = (9 A^2 g sin(theta) t / (4 nu))^(1/3), which it
    tends to once the current is long against h / tan(theta).
-4. The dam break (the paper's section 3) at mu = 1e2 and 1e3 Pa s, d = 0.1, 0.05, 0.025 m.
+4. The dam break (the paper's section 3) at mu = 1e2 and 1e3 Pa s, d = 0.1, 0.05, 0.025 m; and
+   the mu = 1e2 one with mu and g both 10 and 100 times larger: the same viscous current (rho g /
+   mu is kept) at a tenth and a hundredth of its Reynolds number, which tells inertia from
+   discretisation.
 
 Each run's wall time is recorded beside its error. Writes benchmarks/results/thin_flows.json
 and thin_flows.png (error against particles through the depth) and prints the tables of
@@ -45,7 +49,8 @@ RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
-SECTIONS = ("turned", "films", "sheared", "currents", "dam_breaks")
+SECTIONS = ("turned", "films", "sheared", "viscous", "currents", "dam_breaks", "inertia")
+VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
 
 
@@ -89,11 +94,12 @@ def turned(theta: float, surface: str) -> dict:
 
 def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
          sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
-         max_time_step: float | None = None) -> dict:
+         max_time_step: float | None = None, min_steps: int = 0) -> dict:
     """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
-    ``viscous_times`` h^2 / nu and, where it takes at most ``max_sheared_steps`` more steps,
-    once sheared out of its start lattice (see ``sheared_reading``); Delta t is capped at
-    ``max_time_step`` (default a sixtieth of the viscous times)."""
+    ``viscous_times`` h^2 / nu (or ``min_steps`` steps of ``max_time_step``, if longer) and,
+    where it takes at most ``max_sheared_steps`` more steps, once sheared out of its start
+    lattice (see ``sheared_reading``); Delta t is capped at ``max_time_step`` (default a
+    sixtieth of the viscous times)."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -104,9 +110,10 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     edge = bcc_cube_edge(d)
     length = 5 * edge  # the lattice's period, and at least three support radii
     depth = layers * 0.5 * edge
-    end = viscous_times * depth**2 / nu
+    end = viscous_times * depth**2 / nu  # its last bit moves a reading: slopes.md
     viscous_time = end / viscous_times
     max_time_step = end / 60 if max_time_step is None else max_time_step
+    end = max(end, min_steps * max_time_step)
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
                              "end_time": end, "max_time_step": max_time_step})
     angle = math.radians(theta)
@@ -141,6 +148,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     records = simulation.records
     return {"layers": layers, "slope": theta, "nu": nu, "particle_diameter": d,
             "thickness_in_d": thickness / d, "nusselt": exact, "error": at_end,
+            "max_time_step": max_time_step,
             "strain": exact * end / thickness, "series": series,
             **(sheared_reading(series, viscous_time) if sheared else {}),
             "steps": simulation.steps, "max_speed": max(r.max_speed for r in records),
@@ -207,6 +215,38 @@ def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length
             "wall_time": time.perf_counter() - started}
 
 
+def dam_break_params(mu: float, g: float):
+    import lava_taichi as lt
+
+    return lt.resolve(lt.load_script(ROOT / "scenes" / "dam_break.py").PARAMETERS,
+                      {"viscosity": mu, "gravity": g})
+
+
+def dam_break_reynolds(mu: float, g: float) -> float:
+    """The dam break's Reynolds number at its end, U h / nu: the front's speed dr_N/dt = r_N / (8 t)
+    (Huppert 1982, r_N ~ t^(1/8)) times the current's height at its centre, both Huppert's."""
+    from lava_taichi.analysis import huppert
+
+    params = dam_break_params(mu, g)
+    volume = math.pi * (0.5 * params.column_diameter)**2 * params.column_height
+    t, rho = params.end_time, params.density
+    front = huppert.front_radius(t, volume, rho, mu, g)
+    return float(front / (8 * t) * huppert.height(0.0, t, volume, rho, mu, g) * rho / mu)
+
+
+def shallow_water_error(mu: float, g: float, cells: int = 500) -> float:
+    """The dam break's front by the viscous shallow-water equations with inertia
+    (lava_taichi.analysis.shallow_water, 5 mm cells), against Huppert's."""
+    from lava_taichi.analysis import huppert, shallow_water
+
+    params = dam_break_params(mu, g)
+    radius, height = 0.5 * params.column_diameter, params.column_height
+    run = shallow_water.collapse(radius, height, params.density, mu, params.end_time, g=g,
+                                 extent=5 * radius, cells=cells)
+    exact = huppert.front_radius(params.end_time, run.volume(), params.density, mu, g)
+    return run.front() / exact - 1
+
+
 def commit_of_head() -> str:
     return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                           text=True).stdout.strip()
@@ -232,6 +272,13 @@ def plot(results: dict, path: Path) -> None:
                        and "failed" not in r), key=lambda r: r["layers"])
         axes[0].plot([r["thickness_in_d"] for r in rows], [100 * abs(r["error"]) for r in rows],
                      marker=marker, label=f"{theta:g} deg, nu = {nu:g}")
+    for (theta, nu), marker in zip(sorted({(r["slope"], r["nu"]) for r in results.get("viscous", [])
+                                           if r["scene_step"]}), "os^vD<>p*"):
+        rows = sorted((r for r in results["viscous"] if r["scene_step"]
+                       and (r["slope"], r["nu"]) == (theta, nu)), key=lambda r: r["layers"])
+        axes[0].plot([r["thickness_in_d"] for r in rows], [100 * abs(r["error"]) for r in rows],
+                     marker=marker, ls="--", mfc="none", label=f"{theta:g} deg, nu = {nu:g}, "
+                     "scene step")
     axes[0].set_title("steady film after 3 viscous times: |mean speed / Nusselt - 1|")
     for r in results["films"] + results.get("sheared", []):
         if "sheared_error" in r:
@@ -320,6 +367,17 @@ def main() -> None:
         results["sheared"].append(row)
         print(f"sheared film {layers} layers 10 deg nu 0.1: {100 * row['sheared_error']:+.2f} % "
               f"({row['wall_time']:.1f} s)", flush=True)
+    # the stiffest films at the step a scene takes and at the film table's (a sixtieth of three
+    # viscous times, which falls as 1 / nu)
+    viscous = [(nu, theta, layers, cap) for nu in (1.0, 10.0, 100.0) for theta in (2.0, 10.0, 30.0)
+               for layers in (3, 6, 12) for cap in (step, None)]
+    for nu, theta, layers, cap in viscous if "viscous" in args.sections and not args.quick else ():
+        row = {"scene_step": cap is not None,
+               **in_own_process("film", layers=layers, theta=theta, nu=nu, d=d,
+                                max_time_step=cap, min_steps=VISCOUS_STEPS)}
+        results["viscous"].append(row)
+        print(f"viscous film {layers} layers {theta:g} deg nu {nu:g} dt {row['max_time_step']:.2g}"
+              f": {100 * row['error']:+.2f} % ({row['wall_time']:.1f} s)", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -337,6 +395,23 @@ def main() -> None:
                 print(f"dam break mu {mu:g} d {d:g}: front {100 * row['front_error']:+.2f} % "
                       f"profile {100 * row['profile_error']:.2f} % ({row['wall_time']:.1f} s)",
                       flush=True)
+    if "inertia" in args.sections and not args.skip_dam_break:
+        from dam_break import run_lava_taichi
+
+        # the mu = 1e2 current at a tenth and a hundredth of its Reynolds number: mu and g both
+        # scaled keep rho g / mu, and so Huppert's viscous current, the same
+        scales = (1.0, 10.0, 100.0)
+        shallow = {scale: shallow_water_error(1e2 * scale, 9.81 * scale) for scale in scales}
+        for d in (0.1, 0.05, 0.025):
+            for scale in scales:
+                mu, g = 1e2 * scale, 9.81 * scale
+                row = {**run_lava_taichi(d, {"viscosity": mu, "gravity": g}), "viscosity": mu,
+                       "gravity": g, "reynolds": dam_break_reynolds(mu, g),
+                       "shallow_water_error": shallow[scale]}
+                results["inertia"].append(row)
+                print(f"dam break mu {mu:g} g {g:g} (Re {row['reynolds']:.2g}) d {d:g}: front "
+                      f"{100 * row['front_error']:+.2f} % profile {100 * row['profile_error']:.2f}"
+                      f" % ({row['wall_time']:.1f} s)", flush=True)
     out.mkdir(parents=True, exist_ok=True)
     results.pop("commit", None)
     earlier.write_text(json.dumps(results, indent=2))
@@ -381,6 +456,21 @@ def print_tables(results: dict) -> None:
             low, high = r["sheared_range"]
             print(f"| {r['layers']} | {100 * r['sheared_error']:+.1f} % | {100 * low:+.1f}.."
                   f"{100 * high:+.1f} % | {r['steps']} | {r['wall_time']:.0f} |")
+    if results.get("viscous"):
+        print(f"\nThe stiffest films after at least {VISCOUS_STEPS} steps, at the step of "
+              f"g dt^2 / d = {SHEARED_FALL:g} (a scene's) and at the film table's")
+        print("\n| nu (m^2/s) | slope | step | 3 layers | 6 layers | 12 layers | wall (s) |")
+        print("|---|---|---|---|---|---|---|")
+        for nu, theta, scene_step in sorted({(r["nu"], r["slope"], r["scene_step"])
+                                             for r in results["viscous"]},
+                                            key=lambda key: (key[0], key[1], not key[2])):
+            rows = sorted((r for r in results["viscous"]
+                           if (r["nu"], r["slope"], r["scene_step"]) == (nu, theta, scene_step)),
+                          key=lambda r: r["layers"])
+            steps = "/".join(f"{r['max_time_step']:.1e}" for r in rows)
+            print(f"| {nu:g} | {theta:g} deg | {'scene ' if scene_step else ''}{steps} s | "
+                  + " | ".join(f"{100 * r['error']:+.2f} %" for r in rows)
+                  + f" | {sum(r['wall_time'] for r in rows):.0f} |")
     print("\n| slope | d (m) | front against lubrication (similarity), thickness at the front "
           "| wall (s) |")
     print("|---|---|---|---|")
@@ -389,6 +479,18 @@ def print_tables(results: dict) -> None:
             f"{100 * r['error']:+.1f} % ({100 * r['similarity_error']:+.1f} %) at "
             f"{r['front_thickness_in_d']:.1f} d" for r in run["times"])
             + f" | {run['wall_time']:.0f} |")
+    if results.get("inertia"):
+        print("\nThe mu = 1e2 Pa s dam break with mu and g scaled together (the same viscous "
+              "current, Re divided by the scale): front / profile error")
+        print("\n| mu (Pa s) | g (m/s^2) | Re | d = 0.1 m | d = 0.05 m | d = 0.025 m | shallow "
+              "water, front |")
+        print("|---|---|---|---|---|---|---|")
+        for mu in sorted({r["viscosity"] for r in results["inertia"]}):
+            rows = sorted((r for r in results["inertia"] if r["viscosity"] == mu),
+                          key=lambda r: -r["particle_diameter"])
+            print(f"| {mu:g} | {rows[0]['gravity']:g} | {rows[0]['reynolds']:.2g} | " + " | ".join(
+                f"{100 * r['front_error']:+.1f} / {100 * r['profile_error']:.1f} %" for r in rows)
+                + f" | {100 * rows[0]['shallow_water_error']:+.1f} % |")
     if results["dam_breaks"]:
         print("\n| mu (Pa s) | d (m) | front | profile | wall (s) |")
         print("|---|---|---|---|---|")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from lava_taichi.analysis import huppert
+from lava_taichi.analysis import huppert, shallow_water
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -22,6 +22,19 @@ def test_huppert_solution_numbers():
     r = np.linspace(0, huppert.front_radius(2.915, volume, 2600, 1e3), 200001)
     h = huppert.height(r, 2.915, volume, 2600, 1e3)
     assert np.trapezoid(h * 2 * np.pi * r, r) == pytest.approx(volume, rel=1e-4)
+
+
+def test_shallow_water_collapse_without_inertia_is_huppert_s():
+    """The viscous shallow-water reference at Re ~ 0.002 (mu and g both 100 times the mu = 1e2
+    dam break's): its front and centre depth are Huppert's similarity solution, its volume
+    kept to round-off. A friction other than 3 nu u / h^2 (2 nu: +5 %) fails it."""
+    volume = np.pi * 0.25
+    run = shallow_water.collapse(0.5, 1.0, 2600, 1e4, 2.915, g=981, extent=2.5, cells=150)
+    assert run.volume() == pytest.approx(volume, rel=1e-12)
+    assert run.front() == pytest.approx(huppert.front_radius(2.915, volume, 2600, 1e4, 981),
+                                        rel=0.02)
+    assert run.height[0] == pytest.approx(huppert.height(0.0, 2.915, volume, 2600, 1e4, 981),
+                                          rel=0.02)
 
 
 @pytest.fixture(scope="module")
