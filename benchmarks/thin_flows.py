@@ -307,6 +307,12 @@ def plot(results: dict, path: Path) -> None:
             axes[2].plot([1 / r["particle_diameter"] for r in rows],
                          [100 * r["profile_error"] for r in rows], marker=marker, ls=":",
                          label=f"profile, mu = {mu:g}")
+    for mu in sorted({r["viscosity"] for r in results.get("inertia", [])} - {1e2}):
+        rows = sorted((r for r in results["inertia"] if r["viscosity"] == mu),
+                      key=lambda r: r["particle_diameter"])
+        axes[2].plot([1 / r["particle_diameter"] for r in rows],
+                     [100 * r["front_error"] for r in rows], marker="x", ls="--",
+                     label=f"front, the mu = 100 current at Re = {rows[0]['reynolds']:.2g}")
     axes[2].axhline(0, color="k", lw=0.5)
     axes[2].set_xscale("log")
     axes[2].set_title("dam break (Huppert 1982) at t = 2.915 s")
