@@ -12,7 +12,9 @@
    reaches a strain of 12 in at most 10 000 more steps, its mean and range over strains 6-12
    (the sheared reading: its lattice slid out of register); and the films at nu = 0.1 m^2/s,
    10 degrees, sheared so (their film-table runs are not), at g dt^2 / d = 0.03; and the
-   stiffest films, nu = 1, 10, 100 m^2/s, for 60 steps at that step and at the table's.
+   stiffest films, nu = 1, 10, 100 m^2/s, for 60 steps at that step and at the table's; and the
+   12-layer films at nu = 0.01 and 0.1 m^2/s, whose sheared readings swing most, run on to a
+   strain of 48 and read over strains 24-48.
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -49,9 +51,11 @@ RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
-SECTIONS = ("turned", "films", "sheared", "viscous", "currents", "dam_breaks", "inertia")
+SECTIONS = ("turned", "films", "sheared", "viscous", "long", "currents", "dam_breaks",
+            "inertia")
 VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
+LONG_STRAIN = 48.0  # the strain to which the "long" section runs the 12-layer films
 
 
 def turned(theta: float, surface: str) -> dict:
@@ -280,7 +284,7 @@ def plot(results: dict, path: Path) -> None:
                      marker=marker, ls="--", mfc="none", label=f"{theta:g} deg, nu = {nu:g}, "
                      "scene step")
     axes[0].set_title("steady film after 3 viscous times: |mean speed / Nusselt - 1|")
-    for r in results["films"] + results.get("sheared", []):
+    for r in results["films"] + results.get("sheared", []) + results.get("long", []):
         if "sheared_error" in r:
             series = r["series"]
             axes[3].plot([p["strain"] for p in series], [100 * p["error"] for p in series], ".-",
@@ -384,6 +388,16 @@ def main() -> None:
         results["viscous"].append(row)
         print(f"viscous film {layers} layers {theta:g} deg nu {nu:g} dt {row['max_time_step']:.2g}"
               f": {100 * row['error']:+.2f} % ({row['wall_time']:.1f} s)", flush=True)
+    # the 12-layer films run on to LONG_STRAIN: at nu = 0.1 m^2/s at the sheared films' step, at
+    # 0.01 at the film table's (a sixtieth of three viscous times, 29 ms)
+    for nu, theta in ((nu, theta) for nu in (0.01, 0.1) for theta in (2.0, 10.0, 30.0)) \
+            if "long" in args.sections and not args.quick else ():
+        row = in_own_process("film", layers=12, theta=theta, nu=nu, d=d,
+                             max_time_step=step if nu >= 0.1 else None,
+                             sheared_strain=LONG_STRAIN, max_sheared_steps=10**6)
+        results["long"].append(row)
+        print(f"long film 12 layers {theta:g} deg nu {nu:g}: {100 * row['sheared_error']:+.2f} % "
+              f"({row['wall_time']:.1f} s)", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -462,6 +476,18 @@ def print_tables(results: dict) -> None:
             low, high = r["sheared_range"]
             print(f"| {r['layers']} | {100 * r['sheared_error']:+.1f} % | {100 * low:+.1f}.."
                   f"{100 * high:+.1f} % | {r['steps']} | {r['wall_time']:.0f} |")
+    if results.get("long"):
+        print(f"\nThe 12-layer films run to a strain of {LONG_STRAIN:g}: the mean error, and its "
+              f"range, over strains {LONG_STRAIN / 2:g}-{LONG_STRAIN:g}, and at every fourth unit")
+        print("\n| nu (m^2/s) | slope | step (s) | sheared error | range | every 4 strains from 4 "
+              "| steps | wall (s) |")
+        print("|---|---|---|---|---|---|---|---|")
+        for r in results["long"]:
+            low, high = r["sheared_range"]
+            trace = " ".join(f"{100 * p['error']:+.1f}" for p in r["series"][1::2])
+            print(f"| {r['nu']:g} | {r['slope']:g} deg | {r['max_time_step']:.2g} | "
+                  f"{100 * r['sheared_error']:+.2f} % | {100 * low:+.1f}..{100 * high:+.1f} % | "
+                  f"{trace} | {r['steps']} | {r['wall_time']:.0f} |")
     if results.get("viscous"):
         print(f"\nThe stiffest films after at least {VISCOUS_STEPS} steps, at the step of "
               f"g dt^2 / d = {SHEARED_FALL:g} (a scene's) and at the film table's")
