@@ -13,8 +13,8 @@
    (the sheared reading: its lattice slid out of register); and the films at nu = 0.1 m^2/s,
    10 degrees, sheared so (their film-table runs are not), at g dt^2 / d = 0.03; and the
    stiffest films, nu = 1, 10, 100 m^2/s, for 60 steps at that step and at the table's; and the
-   12-layer films at nu = 0.01 and 0.1 m^2/s, whose sheared readings swing most, run on to a
-   strain of 48 and read over strains 24-48.
+   12-layer films at nu = 0.01 and 0.1 m^2/s, whose sheared readings swing most, and the 10 deg
+   film at nu = 0.1 from 3 to 48 layers, run on to a strain of 48 and read over strains 24-48.
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -55,7 +55,7 @@ SECTIONS = ("turned", "films", "sheared", "viscous", "long", "currents", "dam_br
             "inertia")
 VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
-LONG_STRAIN = 48.0  # the strain to which the "long" section runs the 12-layer films
+LONG_STRAIN = 48.0  # the strain to which the "long" section runs its films
 
 
 def turned(theta: float, surface: str) -> dict:
@@ -98,12 +98,14 @@ def turned(theta: float, surface: str) -> dict:
 
 def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
          sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
-         max_time_step: float | None = None, min_steps: int = 0) -> dict:
+         max_time_step: float | None = None, min_steps: int = 0,
+         settings: dict | None = None) -> dict:
     """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
     ``viscous_times`` h^2 / nu (or ``min_steps`` steps of ``max_time_step``, if longer) and,
     where it takes at most ``max_sheared_steps`` more steps, once sheared out of its start
     lattice (see ``sheared_reading``); Delta t is capped at ``max_time_step`` (default a
-    sixtieth of the viscous times)."""
+    sixtieth of the viscous times); ``settings`` overrides run parameters (the solvers'
+    tolerances)."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -119,7 +121,8 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     max_time_step = end / 60 if max_time_step is None else max_time_step
     end = max(end, min_steps * max_time_step)
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
-                             "end_time": end, "max_time_step": max_time_step})
+                             "end_time": end, "max_time_step": max_time_step,
+                             **(settings or {})})
     angle = math.radians(theta)
     scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
                   planes=[floor(0.0)], gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
@@ -151,6 +154,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
         simulation.run(until=sheared_end, on_step=read)
     records = simulation.records
     return {"layers": layers, "slope": theta, "nu": nu, "particle_diameter": d,
+            "settings": settings or {},
             "thickness_in_d": thickness / d, "nusselt": exact, "error": at_end,
             "max_time_step": max_time_step,
             "strain": exact * end / thickness, "series": series,
@@ -388,16 +392,23 @@ def main() -> None:
         results["viscous"].append(row)
         print(f"viscous film {layers} layers {theta:g} deg nu {nu:g} dt {row['max_time_step']:.2g}"
               f": {100 * row['error']:+.2f} % ({row['wall_time']:.1f} s)", flush=True)
-    # the 12-layer films run on to LONG_STRAIN: at nu = 0.1 m^2/s at the sheared films' step, at
-    # 0.01 at the film table's (a sixtieth of three viscous times, 29 ms)
-    for nu, theta in ((nu, theta) for nu in (0.01, 0.1) for theta in (2.0, 10.0, 30.0)) \
-            if "long" in args.sections and not args.quick else ():
-        row = in_own_process("film", layers=12, theta=theta, nu=nu, d=d,
-                             max_time_step=step if nu >= 0.1 else None,
+    # the 12-layer films run on to LONG_STRAIN, at nu = 0.1 m^2/s at the sheared films' step, at
+    # 0.01 at the film table's (a sixtieth of three viscous times, 29 ms); the 10 deg film at
+    # nu = 0.1 from 3 to 48 layers (convergence in the depth); and the 48-layer one with the
+    # viscosity or the density solve stopped ten times tighter
+    long = [(12, nu, theta, {}) for nu in (0.01, 0.1) for theta in (2.0, 10.0, 30.0)]
+    long += [(layers, 0.1, 10.0, {}) for layers in (3, 6, 24, 48)]
+    long += [(48, 0.1, 10.0, {name: value})
+             for name, value in (("viscosity_tolerance", 1e-3), ("density_tolerance", 1e-5))]
+    for layers, nu, theta, settings in long if "long" in args.sections and not args.quick else ():
+        row = in_own_process("film", layers=layers, theta=theta, nu=nu, d=d,
+                             max_time_step=step if nu >= 0.1 else None, settings=settings,
                              sheared_strain=LONG_STRAIN, max_sheared_steps=10**6)
         results["long"].append(row)
-        print(f"long film 12 layers {theta:g} deg nu {nu:g}: {100 * row['sheared_error']:+.2f} % "
-              f"({row['wall_time']:.1f} s)", flush=True)
+        label = f"long film {layers} layers {theta:g} deg nu {nu:g}" + (f" {settings}" if settings
+                                                                       else "")
+        print(f"{label}: {100 * row['sheared_error']:+.2f} % ({row['wall_time']:.1f} s)",
+              flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -477,15 +488,17 @@ def print_tables(results: dict) -> None:
             print(f"| {r['layers']} | {100 * r['sheared_error']:+.1f} % | {100 * low:+.1f}.."
                   f"{100 * high:+.1f} % | {r['steps']} | {r['wall_time']:.0f} |")
     if results.get("long"):
-        print(f"\nThe 12-layer films run to a strain of {LONG_STRAIN:g}: the mean error, and its "
-              f"range, over strains {LONG_STRAIN / 2:g}-{LONG_STRAIN:g}, and at every fourth unit")
-        print("\n| nu (m^2/s) | slope | step (s) | sheared error | range | every 4 strains from 4 "
-              "| steps | wall (s) |")
-        print("|---|---|---|---|---|---|---|---|")
+        print(f"\nFilms run to a strain of {LONG_STRAIN:g}: the mean error, and its range, over "
+              f"strains {LONG_STRAIN / 2:g}-{LONG_STRAIN:g}, and at every fourth unit")
+        print("\n| layers | thickness (d) | nu (m^2/s) | slope | step (s) | settings | sheared "
+              "error | range | every 4 strains from 4 | steps | wall (s) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         for r in results["long"]:
             low, high = r["sheared_range"]
             trace = " ".join(f"{100 * p['error']:+.1f}" for p in r["series"][1::2])
-            print(f"| {r['nu']:g} | {r['slope']:g} deg | {r['max_time_step']:.2g} | "
+            settings = ", ".join(f"{k} {v:g}" for k, v in r.get("settings", {}).items()) or "–"
+            print(f"| {r['layers']} | {r['thickness_in_d']:.1f} | {r['nu']:g} | {r['slope']:g} "
+                  f"deg | {r['max_time_step']:.2g} | {settings} | "
                   f"{100 * r['sheared_error']:+.2f} % | {100 * low:+.1f}..{100 * high:+.1f} % | "
                   f"{trace} | {r['steps']} | {r['wall_time']:.0f} |")
     if results.get("viscous"):
