@@ -273,7 +273,7 @@ def plot(results: dict, path: Path) -> None:
     from lava_taichi.viz.figures import pyplot, save
 
     plt = pyplot()
-    fig, axes = plt.subplots(1, 4, figsize=(21, 4.5))
+    fig, axes = plt.subplots(1, 5, figsize=(26, 4.5))
     for (theta, nu), marker in zip(sorted({(r["slope"], r["nu"]) for r in results["films"]}),
                                    "os^vD<>p*hxX"):
         rows = sorted((r for r in results["films"] if (r["slope"], r["nu"]) == (theta, nu)
@@ -288,7 +288,7 @@ def plot(results: dict, path: Path) -> None:
                      marker=marker, ls="--", mfc="none", label=f"{theta:g} deg, nu = {nu:g}, "
                      "scene step")
     axes[0].set_title("steady film after 3 viscous times: |mean speed / Nusselt - 1|")
-    for r in results["films"] + results.get("sheared", []) + results.get("long", []):
+    for r in results["films"] + results.get("sheared", []):
         if "sheared_error" in r:
             series = r["series"]
             axes[3].plot([p["strain"] for p in series], [100 * p["error"] for p in series], ".-",
@@ -328,6 +328,21 @@ def plot(results: dict, path: Path) -> None:
     for ax in axes[:2]:
         ax.set_xlabel("particles through the depth (thickness / d)")
     axes[3].set_ylim(-30, 30)
+    long = results.get("long", [])
+    for (theta, nu), marker in zip(sorted({(r["slope"], r["nu"]) for r in long}), "os^vD<>p"):
+        rows = sorted((r for r in long if (r["slope"], r["nu"]) == (theta, nu)
+                       and not r.get("settings")), key=lambda r: r["layers"])
+        axes[4].plot([r["thickness_in_d"] for r in rows], [100 * r["sheared_error"] for r in rows],
+                     marker=marker, ls="-" if len(rows) > 1 else "none",
+                     label=f"{theta:g} deg, nu = {nu:g}")
+    for r in (r for r in long if r.get("settings")):
+        axes[4].plot(r["thickness_in_d"], 100 * r["sheared_error"], "kx",
+                     label=", ".join(f"{k} {v:g}" for k, v in r["settings"].items()))
+    axes[4].axhline(0, color="k", lw=0.5)
+    axes[4].set_xscale("log")
+    axes[4].set_title(f"films to a strain of {LONG_STRAIN:g}: mean error over strains "
+                      f"{LONG_STRAIN / 2:g}-{LONG_STRAIN:g}")
+    axes[4].set_xlabel("particles through the depth (thickness / d)")
     for ax in axes:
         ax.set_ylabel("error (%)")
         ax.grid(True, alpha=0.3)
