@@ -225,9 +225,9 @@ def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length
 
 def dam_break_params(mu: float, g: float):
     import lava_taichi as lt
+    from dam_break import SCENE
 
-    return lt.resolve(lt.load_script(ROOT / "scenes" / "dam_break.py").PARAMETERS,
-                      {"viscosity": mu, "gravity": g})
+    return lt.resolve(lt.load_script(SCENE).PARAMETERS, {"viscosity": mu, "gravity": g})
 
 
 def dam_break_reynolds(mu: float, g: float) -> float:
