@@ -115,7 +115,7 @@ class DFSPH:
 
     # --- density and factor -----------------------------------------------------------------
     @ti.kernel
-    def _density_and_factor(self, n: ti.i32, serial: ti.template()):
+    def _density_and_factor(self, n: ti.i32, r: ti.f64, serial: ti.template()):
         x = ti.static(self.state.x)
         self.excess_sum[None] = 0.0
         self.excess_max[None] = 0.0
@@ -128,11 +128,12 @@ class DFSPH:
             rho = self.self_density + self.rho0 * self.boundary.psi[i]
             grad_sum = self.rho0 * self.boundary.grad[i]
             square_sum = 0.0
-            for k in range(self.grid.first[i], self.grid.first[i + 1]):
-                j = self.grid.neighbours[k]
+            for k in range(self.grid.count[i]):  # listing the pairs the search found
+                j = self.grid.candidate(i, k)
                 xij = self.grid.offset(xi, x[j])
-                rho += self.m * W(xij.norm(), self.r)
-                g = (self.m * self.grid.slope[k]) * xij
+                distance = xij.norm()
+                rho += self.m * W(distance, self.r)
+                g = (self.m * self.grid.list_pair(i, k, j, distance, r)) * xij
                 grad_sum += g
                 if not self.state.is_held(j):  # a held neighbour does not give way to P_i
                     square_sum += g.dot(g)
@@ -236,8 +237,10 @@ class DFSPH:
         self._warm_start(n, dt, serial_for(n))
 
     def compute_density_and_factor(self, n: int) -> None:
-        """Densities, DFSPH factors and the divergence and compression the step starts from."""
-        self._density_and_factor(n, serial_for(n))
+        """Densities, DFSPH factors and the divergence and compression the step starts from,
+        after ``grid.search``: the same pass lists the pairs the search found (one pass over
+        them, one square root a pair, instead of a listing pass and a density pass)."""
+        self._density_and_factor(n, self.r, serial_for(n))
 
     def solve_density(self, n: int, dt: float, tolerance: float | None = None) -> tuple[int, bool]:
         """Iterate the constant-density solve (after ``warm_start_density``) until the mean

@@ -6,10 +6,11 @@ memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous, in Morton order), a
 particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and reused by every pass
 of the step (lists measured 4-6x faster than searching cells in each pass), with the
 kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij
-without a square root. The build writes each particle's row of ``max_neighbours`` slots and
-then compacts the rows into one array, particle i's pairs at first[i] to first[i + 1]: a pass
-streams only the pairs, and at 1e5-1e6 particles a step took 0.7-0.8 of its time over the rows
-(docs/design/neighbours.md). The grid is hashed (Teschner et al. 2003), so it needs no domain
+without a square root. The search writes each particle's row of ``max_neighbours`` slots;
+the rows are then compacted into one array, particle i's pairs at first[i] to first[i + 1], by
+the step's first pass over the pairs (the density and the DFSPH factors, dfsph.py, which needs
+each pair's distance anyway): a pass streams only the pairs, and at 1e5-1e6 particles a step
+took 0.7-0.8 of its time over the rows (docs/design/neighbours.md). The grid is hashed (Teschner et al. 2003), so it needs no domain
 bounds and costs memory in proportion to the particle count, not to the terrain's extent. Within a
 bucket the particles keep their previous relative order, so the sort, and with it every sum over
 neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
@@ -136,11 +137,19 @@ class NeighbourGrid:
         """The state was permuted by ``order``: sorted slots are now particle indices."""
         _identity(self.order, n, serial_for(n))
 
-    def build(self, x, n: int) -> int:
-        """List the neighbours of the (already reordered) particles; return the largest count."""
+    def search(self, x, n: int) -> int:
+        """Find the neighbours of the (already reordered) particles and count them, without
+        listing them yet (``list_pair``, which the density pass calls: dfsph.py); return the
+        largest count."""
         size = self.table_size(n)
-        self._build(x, n, size - 1, self.support_radius, serial_for(n))
+        self._search(x, n, size - 1, self.support_radius, serial_for(n))
         return int(self.most_found[None])
+
+    def build(self, x, n: int) -> int:
+        """``search``, then list every pair; return the largest count."""
+        most = self.search(x, n)
+        self._list(x, n, self.support_radius, serial_for(n))
+        return most
 
     @ti.kernel
     def _count_and_sum(self, x: ti.template(), alive: ti.template(), n: ti.i32, mask: ti.i32,
@@ -204,9 +213,8 @@ class NeighbourGrid:
                 self.order[m + 1] = value
 
     @ti.kernel
-    def _build(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64, serial: ti.template()):
+    def _search(self, x: ti.template(), n: ti.i32, mask: ti.i32, r: ti.f64, serial: ti.template()):
         self.most_found[None] = 0
-        inv_r = 1.0 / r
         r2 = r * r
         ti.loop_config(serialize=serial)
         for i in range(n):
@@ -228,15 +236,29 @@ class NeighbourGrid:
             self.count[i] = ti.min(found, self.max_neighbours)
             ti.atomic_max(self.most_found[None], found)
         self._exclusive_sum(self.count, self.first, n, serial)
+
+    @ti.func
+    def candidate(self, i, k):
+        """The k-th neighbour ``search`` found for particle i (k < count[i])."""
+        return self.candidates[i, k]
+
+    @ti.func
+    def list_pair(self, i, k, j, distance, r):
+        """List j, at ``distance``, as particle i's k-th neighbour, with its slope for support
+        radius ``r``; return the slope as listed (f32)."""
+        value = ti.cast(slope(distance * (1.0 / r), r), ti.f32)
+        self.neighbours[self.first[i] + k] = j
+        self.slope[self.first[i] + k] = value
+        return value
+
+    @ti.kernel
+    def _list(self, x: ti.template(), n: ti.i32, r: ti.f64, serial: ti.template()):
         ti.loop_config(serialize=serial)
-        for i in range(n):  # the rows compacted, with the slopes of those kept
+        for i in range(n):
             xi = x[i]
-            start = self.first[i]
             for k in range(self.count[i]):
-                j = self.candidates[i, k]
-                q = self.offset(xi, x[j]).norm() * inv_r
-                self.neighbours[start + k] = j
-                self.slope[start + k] = ti.cast(slope(q, r), ti.f32)
+                j = self.candidate(i, k)
+                self.list_pair(i, k, j, self.offset(xi, x[j]).norm(), r)
 
 
 @ti.kernel

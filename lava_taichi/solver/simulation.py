@@ -2,8 +2,9 @@
 
 One step (DFSPH, Bender & Koschier 2017, with implicit viscosity, Weiler et al. 2018):
 
-1. sort particles by cell, reorder them, build neighbour lists (neighbours.py);
-2. solid terms, density and DFSPH factors (boundary.py, dfsph.py);
+1. sort particles by cell, reorder them, find their neighbours (neighbours.py);
+2. solid terms, then density and DFSPH factors in the pass that lists the neighbour pairs
+   (boundary.py, dfsph.py);
 3. time step from the CFL condition dt <= cfl_number r / max|v|, capped by max_time_step and
    by DT_GROWTH times the previous step;
 4. divergence-free solve;
@@ -229,7 +230,7 @@ class Simulation:
         self.backup.save(n)  # the scene's velocities (and the zero pressure)
         for _ in range(SETTLE_PASSES):
             self.grid.sort(self.state.x, self.state.alive, n)
-            self.grid.build(self.state.x, n)
+            self.grid.search(self.state.x, n)
             self.boundary.compute(n)
             solver.compute_density_and_factor(n)
             if float(solver.excess_max[None]) <= p.density_tolerance:
@@ -299,7 +300,7 @@ class Simulation:
                 self.state.permute(self.grid.order)  # also moves removed particles to the end
                 self.grid.forget_order(alive)
                 self.state.n = n = alive  # those that left were counted in the step they left
-            most = self.grid.build(self.state.x, n)
+            most = self.grid.search(self.state.x, n)
         if most > p.max_neighbours:
             raise SimulationError(
                 f"step {self.steps}: a particle has {most} neighbours, more than max_neighbours = "
