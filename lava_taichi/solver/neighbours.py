@@ -2,7 +2,7 @@
 
 Each step the particles are sorted by the hash bucket of their cell (counting sort: count,
 prefix sum, scatter), the particle state is reordered in that order so neighbours lie close in
-memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous, in Morton order), and every
+memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous), and every
 particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and reused by every pass
 of the step (lists measured 4-6x faster than searching cells in each pass), with the
 kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij
@@ -39,21 +39,17 @@ def _next_power_of_two(n: int) -> int:
 
 
 @ti.func
-def _spread(v):
-    """Bits 0, 1, 2 of v moved to bits 0, 3, 6: one axis's share of a 9-bit Morton code."""
-    return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4)
-
-
-@ti.func
 def hash_of(cell):
-    """Cells in blocks of 8 x 8 x 8 take 512 consecutive values in Morton order, so the cells
-    around a particle, and their particles after the sort, lie close in memory; the blocks are
+    """Cells in blocks of 8 x 8 x 8 take 512 consecutive values, z fastest, so the cells around
+    a particle, and their particles after the sort, lie close in memory, and the three cells of
+    a column along z inside a block are three consecutive buckets (one run of the sorted
+    particles, which the search scans in one loop); the blocks are
     spread by the hash of Teschner et al. (2003), mixed so that its low bits (the bucket) depend
     on every bit of the block coordinates. With at least 512 buckets the 27 cells around a
     particle fall in distinct buckets, and cells sharing a bucket lie a multiple of 8 cells apart
     (beyond the support radius), so the distance test alone keeps a cell's particles."""
     c = cell.cast(ti.u32)  # two's complement: & 7 and >> 3 are floor-mod and floor-div by 8
-    local = _spread(c[0] & 7) | (_spread(c[1] & 7) << 1) | (_spread(c[2] & 7) << 2)
+    local = ((c[0] & 7) << 6) | ((c[1] & 7) << 3) | (c[2] & 7)
     block = c >> 3
     h = ((block[0] * ti.u32(73856093)) ^ (block[1] * ti.u32(19349663))
          ^ (block[2] * ti.u32(83492791)))
@@ -221,18 +217,26 @@ class NeighbourGrid:
             xi = x[i]
             home = self.cell_of(xi)
             found = 0
-            for c in range(27):  # a loop, not unrolled: 27 copies cost 0.1 s of compile a run
-                cell = self.wrap_cell(home + ti.Vector([c % 3 - 1, c // 3 % 3 - 1, c // 9 - 1]))
-                b = bucket_of(hash_of(cell), mask)
-                for k in range(self.bucket_start[b], self.bucket_start[b + 1]):
-                    # every candidate is written to the next free slot and kept only if it is
-                    # within reach: no branch to mispredict on the 85 % that are not (the
-                    # one on a full list is taken alike for every candidate)
-                    j = self.order[k]
-                    d2 = self.offset(xi, x[j]).norm_sqr()
-                    if found < self.max_neighbours:
-                        self.candidates[i, found] = j
-                    found += ti.select(d2 < r2 and j != i, 1, 0)
+            for c in range(9):  # a loop, not unrolled: 27 copies cost 0.1 s of compile a run
+                column = home + ti.Vector([c % 3 - 1, c // 3 - 1, 0])
+                b0 = bucket_of(hash_of(self.wrap_cell(column - ti.Vector([0, 0, 1]))), mask)
+                b1 = bucket_of(hash_of(self.wrap_cell(column)), mask)
+                b2 = bucket_of(hash_of(self.wrap_cell(column + ti.Vector([0, 0, 1]))), mask)
+                # three cells in a column are three consecutive buckets inside a block: their
+                # particles are then one run of the sorted order, scanned in one loop
+                contiguous = b1 == b0 + 1 and b2 == b1 + 1
+                for m in range(1 if contiguous else 3):
+                    b = ti.select(m == 0, b0, ti.select(m == 1, b1, b2))
+                    end = ti.select(contiguous, b2, b) + 1
+                    for k in range(self.bucket_start[b], self.bucket_start[end]):
+                        # every candidate is written to the next free slot and kept only if it
+                        # is within reach: no branch to mispredict on the 85 % that are not
+                        # (the one on a full list is taken alike for every candidate)
+                        j = self.order[k]
+                        d2 = self.offset(xi, x[j]).norm_sqr()
+                        if found < self.max_neighbours:
+                            self.candidates[i, found] = j
+                        found += ti.select(d2 < r2 and j != i, 1, 0)
             self.count[i] = ti.min(found, self.max_neighbours)
             ti.atomic_max(self.most_found[None], found)
         self._exclusive_sum(self.count, self.first, n, serial)
