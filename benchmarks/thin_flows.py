@@ -14,7 +14,10 @@
    10 degrees, sheared so (their film-table runs are not), at g dt^2 / d = 0.03; and the
    stiffest films, nu = 1, 10, 100 m^2/s, for 60 steps at that step and at the table's; and the
    12-layer films at nu = 0.01 and 0.1 m^2/s, whose sheared readings swing most, and the 10 deg
-   film at nu = 0.1 from 3 to 48 layers, run on to a strain of 48 and read over strains 24-48.
+   film at nu = 0.1 from 3 to 48 layers, run on to a strain of 48 and read over strains 24-48;
+   and the 12-layer film at 2 degrees, nu = 0.1, against the same forcing g sin(theta) at 10
+   degrees with g scaled down (a fifth of the normal load), at two steps and with the density or
+   viscosity solve stopped tighter (``load``).
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -51,7 +54,7 @@ RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
-SECTIONS = ("turned", "films", "sheared", "viscous", "long", "currents", "dam_breaks",
+SECTIONS = ("turned", "films", "sheared", "viscous", "long", "load", "currents", "dam_breaks",
             "inertia")
 VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
@@ -99,13 +102,13 @@ def turned(theta: float, surface: str) -> dict:
 def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
          sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
          max_time_step: float | None = None, min_steps: int = 0,
-         settings: dict | None = None) -> dict:
+         settings: dict | None = None, gravity: float = 9.81) -> dict:
     """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
     ``viscous_times`` h^2 / nu (or ``min_steps`` steps of ``max_time_step``, if longer) and,
     where it takes at most ``max_sheared_steps`` more steps, once sheared out of its start
     lattice (see ``sheared_reading``); Delta t is capped at ``max_time_step`` (default a
     sixtieth of the viscous times); ``settings`` overrides run parameters (the solvers'
-    tolerances)."""
+    tolerances); ``gravity`` is g (m/s^2), in the run and in Nusselt's speed."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -122,7 +125,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     end = max(end, min_steps * max_time_step)
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
                              "end_time": end, "max_time_step": max_time_step,
-                             **(settings or {})})
+                             "gravity": gravity, **(settings or {})})
     angle = math.radians(theta)
     scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
                   planes=[floor(0.0)], gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
@@ -130,7 +133,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     started = time.perf_counter()
     simulation = lt.Simulation(scene)
     thickness = simulation.particle_count * d**3 / length**2
-    exact = lubrication.nusselt_mean_speed(thickness, theta, nu)
+    exact = lubrication.nusselt_mean_speed(thickness, theta, nu, gravity)
 
     def error() -> float:
         return float(simulation.state.v.to_numpy()[:simulation.state.n, 0].mean() / exact - 1)
@@ -154,7 +157,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
         simulation.run(until=sheared_end, on_step=read)
     records = simulation.records
     return {"layers": layers, "slope": theta, "nu": nu, "particle_diameter": d,
-            "settings": settings or {},
+            "settings": settings or {}, "gravity": gravity,
             "thickness_in_d": thickness / d, "nusselt": exact, "error": at_end,
             "max_time_step": max_time_step,
             "strain": exact * end / thickness, "series": series,
@@ -424,6 +427,27 @@ def main() -> None:
                                                                        else "")
         print(f"{label}: {100 * row['sheared_error']:+.2f} % ({row['wall_time']:.1f} s)",
               flush=True)
+    # the 12-layer film at 2 deg, nu = 0.1, against its normal load: the same film; its forcing
+    # g sin(theta) at 10 deg, with a fifth of the normal load g cos(theta); each at the sheared
+    # films' step and at the nu = 0.01 films' (5.2 times longer), and with the density or the
+    # viscosity solve stopped ten times tighter
+    from lava_taichi.discretization import bcc_cube_edge
+
+    light = 9.81 * math.sin(math.radians(2.0)) / math.sin(math.radians(10.0))
+    depth = 12 * 0.5 * bcc_cube_edge(d)
+    steps = {"sheared": step, "film table": 3.0 * depth**2 / 0.01 / 60}
+    load = [(theta, g, name, settings) for name in steps
+            for theta, g, settings in ((2.0, 9.81, {}), (10.0, light, {}),
+                                       (2.0, 9.81, {"density_tolerance": 1e-5}),
+                                       (2.0, 9.81, {"viscosity_tolerance": 1e-3}))]
+    for theta, g, name, settings in load if "load" in args.sections and not args.quick else ():
+        row = in_own_process("film", layers=12, theta=theta, nu=0.1, d=d, gravity=g,
+                             max_time_step=steps[name], settings=settings,
+                             sheared_strain=LONG_STRAIN, max_sheared_steps=10**6)
+        results["load"].append({**row, "step_name": name})
+        print(f"load: 12 layers {theta:g} deg g {g:.3g} at the {name} step {settings or ''}: "
+              f"{100 * row.get('sheared_error', math.nan):+.2f} % ({row['wall_time']:.1f} s) "
+              f"{row.get('failed', '')}", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)

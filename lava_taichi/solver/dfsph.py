@@ -65,8 +65,11 @@ class PressureConfig(FromParams):
 
 @ti.data_oriented
 class DFSPH:
-    def __init__(self, state, grid, boundary, config: PressureConfig):
+    def __init__(self, state, grid, boundary, config: PressureConfig, gravity=(0.0, 0.0, 0.0)):
+        """``gravity``: the scene's gravity vector (m/s^2), which the step adds before the warm
+        start (the warm start reads its effect on the density rate from the density pass)."""
         self.state = state
+        self.gravity = tuple(float(g) for g in gravity)
         self.grid = grid
         self.boundary = boundary
         self.config = config
@@ -79,6 +82,9 @@ class DFSPH:
         self.beta = ti.field(float, capacity)
         self.pressure = ti.field(float, capacity)
         self.increment = ti.field(float, capacity)
+        # the density rate at the step's start, and its change per second of free fall
+        self.start_rate = ti.field(float, capacity)
+        self.fall_rate = ti.field(float, capacity)
         state.register("pressure", self.pressure, backup=True)
         self.error_sum = ti.field(ti.f64, ())
         self.divergence_sum = ti.field(ti.f64, ())  # before any solve; kept for a retried step
@@ -128,6 +134,8 @@ class DFSPH:
             rho = self.self_density + self.rho0 * self.boundary.psi[i]
             grad_sum = self.rho0 * self.boundary.grad[i]
             square_sum = 0.0
+            free_i = 0.0 if self.state.is_held(i) else 1.0
+            fall = free_i * grad_sum  # d rate / d(g dt), when every free particle gains g dt
             for k in range(self.grid.count[i]):  # listing the pairs the search found
                 j = self.grid.candidate(i, k)
                 xij = self.grid.offset(xi, x[j])
@@ -137,8 +145,12 @@ class DFSPH:
                 grad_sum += g
                 if not self.state.is_held(j):  # a held neighbour does not give way to P_i
                     square_sum += g.dot(g)
+                if ti.static(self.state.inflow):
+                    fall += (free_i - (0.0 if self.state.is_held(j) else 1.0)) * g
                 rate += (vi - self.state.v[j]).dot(g)
             self.state.rho[i] = rho
+            self.start_rate[i] = rate
+            self.fall_rate[i] = fall.dot(ti.Vector(self.gravity))
             S = grad_sum.norm_sqr() + square_sum
             self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
             if not self.deficient(i) and not self.state.is_held(i):
@@ -149,13 +161,20 @@ class DFSPH:
 
     # --- warm start of the density solve --------------------------------------------------
     @ti.kernel
-    def _warm_start(self, n: ti.i32, dt: float, serial: ti.template()):
+    def _warm_start(self, n: ti.i32, dt: float, measured: ti.i32, serial: ti.template()):
         """Start from WARM_START_FACTOR times the previous pressure, only where the fluid is
         about to compress, so a warm start never pushes apart a free surface or an expanding
-        region (as SPLisHSPlasH)."""
+        region (as SPLisHSPlasH). ``measured``: the velocities are the step's start plus g dt,
+        so the density rate is the density pass's, start_rate + dt fall_rate (no pass over the
+        pairs); else (the divergence solve changed them) it is summed again."""
         ti.loop_config(serialize=serial)
         for i in range(n):  # density_rate reads velocities only: P may be set in this pass
-            compressing = self.state.rho[i] + dt * self.density_rate(i) > self.rho0
+            rate = 0.0
+            if measured:
+                rate = self.start_rate[i] + dt * self.fall_rate[i]
+            else:
+                rate = self.density_rate(i)
+            compressing = self.state.rho[i] + dt * rate > self.rho0
             keep = compressing and not self.state.is_held(i)
             self.pressure[i] = WARM_START_FACTOR * self.pressure[i] if keep else 0.0
         ti.loop_config(serialize=serial)
@@ -231,10 +250,11 @@ class DFSPH:
             if self.active[None]:
                 self.iterations[None] += 1
 
-    def warm_start_density(self, n: int, dt: float) -> None:
+    def warm_start_density(self, n: int, dt: float, measured: bool = False) -> None:
         """Apply WARM_START_FACTOR times the previous pressure (where compressing), before the
-        iterations."""
-        self._warm_start(n, dt, serial_for(n))
+        iterations; ``measured``: the velocities are the density pass's plus g dt (no
+        divergence iteration since), so its rates are reused."""
+        self._warm_start(n, dt, int(measured), serial_for(n))
 
     def compute_density_and_factor(self, n: int) -> None:
         """Densities, DFSPH factors and the divergence and compression the step starts from,

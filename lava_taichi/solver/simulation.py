@@ -137,13 +137,13 @@ class Simulation:
         contact = CONTACT_LAYERS * sampling.layer_spacing(p.particle_diameter, p.particle_lattice)
         self.boundary = Boundary(scene.planes, self.state, self.support_radius, contact,
                                  scene.terrain, scene.vents)
+        gravity = p.gravity * np.asarray(scene.gravity_direction)
         self.pressure_solver = DFSPH(self.state, self.grid, self.boundary,
-                                     PressureConfig.from_params(p))
+                                     PressureConfig.from_params(p), gravity)
         self.viscosity_solver = None
         if p.viscosity > 0 or p.boundary_viscosity > 0:
             self.viscosity_solver = ImplicitViscosity(self.state, self.grid, self.boundary,
                                                       ViscosityConfig.from_params(p))
-        gravity = p.gravity * np.asarray(scene.gravity_direction)
         self.motion = Motion(self.state, self.boundary, gravity, self.pressure_solver.m,
                              scene.domain, scene.period)
         self.rheology = Rheology(self.state, p)
@@ -402,7 +402,7 @@ class Simulation:
             self.viscosity_solver.remember_start(n)
         with self.timer("density solve"):
             self.motion.add_gravity(n, dt)
-            self.pressure_solver.warm_start_density(n, dt)
+            self.pressure_solver.warm_start_density(n, dt, measured=div_it == 0)
         with self.timer("balancing density solve"):
             balance_it, _ = self.pressure_solver.solve_density(n, dt, self.balance_tolerance(dt))
         visc_it = 0
