@@ -430,7 +430,7 @@ def main() -> None:
     # the 12-layer film at 2 deg, nu = 0.1, against its normal load: the same film; its forcing
     # g sin(theta) at 10 deg, with a fifth of the normal load g cos(theta); each at the sheared
     # films' step and at the nu = 0.01 films' (5.2 times longer), and with the density or the
-    # viscosity solve stopped ten times tighter
+    # viscosity solve stopped ten times tighter, or both
     from lava_taichi.discretization import bcc_cube_edge
 
     light = 9.81 * math.sin(math.radians(2.0)) / math.sin(math.radians(10.0))
@@ -439,7 +439,9 @@ def main() -> None:
     load = [(theta, g, name, settings) for name in steps
             for theta, g, settings in ((2.0, 9.81, {}), (10.0, light, {}),
                                        (2.0, 9.81, {"density_tolerance": 1e-5}),
-                                       (2.0, 9.81, {"viscosity_tolerance": 1e-3}))]
+                                       (2.0, 9.81, {"viscosity_tolerance": 1e-3}),
+                                       (2.0, 9.81, {"density_tolerance": 1e-5,
+                                                    "viscosity_tolerance": 1e-3}))]
     for theta, g, name, settings in load if "load" in args.sections and not args.quick else ():
         row = in_own_process("film", layers=12, theta=theta, nu=0.1, d=d, gravity=g,
                              max_time_step=steps[name], settings=settings,
