@@ -65,7 +65,7 @@ class PressureConfig(FromParams):
 
 @ti.data_oriented
 class DFSPH:
-    def __init__(self, state, grid, boundary, config: PressureConfig, gravity=(0.0, 0.0, 0.0)):
+    def __init__(self, state, grid, boundary, config: PressureConfig, gravity):
         """``gravity``: the scene's gravity vector (m/s^2), which the step adds before the warm
         start (the warm start reads its effect on the density rate from the density pass)."""
         self.state = state

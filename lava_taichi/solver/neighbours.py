@@ -10,10 +10,10 @@ without a square root. The search writes each particle's row of ``max_neighbours
 the rows are then compacted into one array, particle i's pairs at first[i] to first[i + 1], by
 the step's first pass over the pairs (the density and the DFSPH factors, dfsph.py, which needs
 each pair's distance anyway): a pass streams only the pairs, and at 1e5-1e6 particles a step
-took 0.7-0.8 of its time over the rows (docs/design/neighbours.md). The grid is hashed (Teschner et al. 2003), so it needs no domain
-bounds and costs memory in proportion to the particle count, not to the terrain's extent. Within a
-bucket the particles keep their previous relative order, so the sort, and with it every sum over
-neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
+took 0.7-0.8 of its time over the rows (docs/design/neighbours.md). The grid is hashed
+(Teschner et al. 2003), so it needs no domain bounds and costs memory in proportion to the
+particle count, not to the terrain's extent. Within a bucket the particles keep their previous
+relative order, so the sort, and with it every sum over neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
 returns the permutation to apply); in between, lists reach particles through ``order``.
 
 Periodic axes. Along an axis of period L (a scene's ``period``: a film or a two-dimensional
@@ -217,7 +217,7 @@ class NeighbourGrid:
             xi = x[i]
             home = self.cell_of(xi)
             found = 0
-            for c in range(9):  # a loop, not unrolled: 27 copies cost 0.1 s of compile a run
+            for c in range(9):  # loops, not unrolled: 27 unrolled cells cost 0.1 s of compile
                 column = home + ti.Vector([c % 3 - 1, c // 3 - 1, 0])
                 b0 = bucket_of(hash_of(self.wrap_cell(column - ti.Vector([0, 0, 1]))), mask)
                 b1 = bucket_of(hash_of(self.wrap_cell(column)), mask)
