@@ -161,8 +161,8 @@ KERNEL_ROLES = {
     "_remember_start": "viscosity: first guess", "_finish": "viscosity: first guess",
     "_density_chunk": "density: iterations", "_warm_start": "density: warm start",
     "_divergence_chunk": "divergence: iterations",
-    "_density_and_factor": "density and factors", "_compute": "solid terms",
-    "_build": "neighbours: lists", "_count_and_sum": "neighbours: sort",
+    "_density_and_factor": "density and factors, listing the pairs", "_compute": "solid terms",
+    "_search": "neighbours: search", "_count_and_sum": "neighbours: sort",
     "_scatter": "neighbours: sort", "_permute": "neighbours: reorder the state",
     "_identity": "neighbours: reorder the state",
 }
