@@ -99,6 +99,19 @@ def turned(theta: float, surface: str) -> dict:
             "wall_time": time.perf_counter() - started}
 
 
+def film_depth(layers: int, d: float) -> float:
+    """The depth (m) of a film of ``layers`` bcc lattice layers of particles of diameter d."""
+    from lava_taichi.discretization import bcc_cube_edge
+
+    return layers * 0.5 * bcc_cube_edge(d)
+
+
+def viscous_end(layers: int, nu: float, d: float, viscous_times: float = 3.0) -> float:
+    """``viscous_times`` h^2 / nu (s) for that film: how long ``film`` runs it, and sixty times
+    its step by default."""
+    return viscous_times * film_depth(layers, d)**2 / nu
+
+
 def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
          sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
          max_time_step: float | None = None, min_steps: int = 0,
@@ -116,10 +129,9 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     from lava_taichi.setup.scene import Scene
     from lava_taichi.setup.solids import floor
 
-    edge = bcc_cube_edge(d)
-    length = 5 * edge  # the lattice's period, and at least three support radii
-    depth = layers * 0.5 * edge
-    end = viscous_times * depth**2 / nu  # its last bit moves a reading: slopes.md
+    length = 5 * bcc_cube_edge(d)  # the lattice's period, and at least three support radii
+    depth = film_depth(layers, d)
+    end = viscous_end(layers, nu, d, viscous_times)  # its last bit moves a reading: slopes.md
     viscous_time = end / viscous_times
     max_time_step = end / 60 if max_time_step is None else max_time_step
     end = max(end, min_steps * max_time_step)
@@ -431,11 +443,8 @@ def main() -> None:
     # g sin(theta) at 10 deg, with a fifth of the normal load g cos(theta); each at the sheared
     # films' step and at the nu = 0.01 films' (5.2 times longer), and with the density or the
     # viscosity solve stopped ten times tighter, or both
-    from lava_taichi.discretization import bcc_cube_edge
-
     light = 9.81 * math.sin(math.radians(2.0)) / math.sin(math.radians(10.0))
-    depth = 12 * 0.5 * bcc_cube_edge(d)
-    steps = {"sheared": step, "film table": 3.0 * depth**2 / 0.01 / 60}
+    steps = {"sheared": step, "film table": viscous_end(12, 0.01, d) / 60}
     load = [(theta, g, name, settings) for name in steps
             for theta, g, settings in ((2.0, 9.81, {}), (10.0, light, {}),
                                        (2.0, 9.81, {"density_tolerance": 1e-5}),
@@ -542,6 +551,22 @@ def print_tables(results: dict) -> None:
                   f"deg | {r['max_time_step']:.2g} | {settings} | "
                   f"{100 * r['sheared_error']:+.2f} % | {100 * low:+.1f}..{100 * high:+.1f} % | "
                   f"{trace} | {r['steps']} | {r['wall_time']:.0f} |")
+    if results.get("load"):
+        print("\nThe 12-layer film at 2 deg, nu = 0.1 m^2/s, against its normal load (g cos "
+              "theta, as a fraction of the 2 deg film's): mean error over strains "
+              f"{LONG_STRAIN / 2:g}-{LONG_STRAIN:g}")
+        print("\n| step | slope | g (m/s²) | normal load | settings | error, strains 24–48 | "
+              "range | steps | wall (s) |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for r in results["load"]:
+            load = (r["gravity"] * math.cos(math.radians(r["slope"]))
+                    / (9.81 * math.cos(math.radians(2.0))))
+            settings = ", ".join(f"{k} {v:g}" for k, v in r["settings"].items()) or "–"
+            low, high = r["sheared_range"]
+            print(f"| {r['max_time_step']:.4f} s ({r['step_name']}) | {r['slope']:g}° | "
+                  f"{r['gravity']:.3g} | {load:.2f} | {settings} | "
+                  f"{100 * r['sheared_error']:+.2f} % | {100 * low:+.1f}..{100 * high:+.1f} % | "
+                  f"{r['steps']} | {r['wall_time']:.0f} |")
     if results.get("viscous"):
         print(f"\nThe stiffest films after at least {VISCOUS_STEPS} steps, at the step of "
               f"g dt^2 / d = {SHEARED_FALL:g} (a scene's) and at the film table's")

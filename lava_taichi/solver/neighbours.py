@@ -249,7 +249,9 @@ class NeighbourGrid:
     @ti.func
     def list_pair(self, i, k, j, distance, r):
         """List j, at ``distance``, as particle i's k-th neighbour, with its slope for support
-        radius ``r``; return the slope as listed (f32)."""
+        radius ``r``; return the slope as listed (f32). ``r`` is the caller's kernel argument,
+        not the grid's constant: with the constant compiled in, the same positions gave slopes
+        that differed in the last bit (so a run did not repeat the lists it had before)."""
         value = ti.cast(slope(distance * (1.0 / r), r), ti.f32)
         self.neighbours[self.first[i] + k] = j
         self.slope[self.first[i] + k] = value
