@@ -17,7 +17,8 @@
    film at nu = 0.1 from 3 to 48 layers, run on to a strain of 48 and read over strains 24-48;
    and the 12-layer film at 2 degrees, nu = 0.1, against the same forcing g sin(theta) at 10
    degrees with g scaled down (a fifth of the normal load), at two steps and with the density or
-   viscosity solve stopped tighter (``load``).
+   viscosity solve stopped tighter (``load``), and at the first of those steps with both solves
+   stopped 100-1000 times tighter than the defaults (``tight``).
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -54,8 +55,8 @@ RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
-SECTIONS = ("turned", "films", "sheared", "viscous", "long", "load", "currents", "dam_breaks",
-            "inertia")
+SECTIONS = ("turned", "films", "sheared", "viscous", "long", "load", "tight", "currents",
+            "dam_breaks", "inertia")
 VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
 LONG_STRAIN = 48.0  # the strain to which the "long" section runs its films
@@ -459,6 +460,15 @@ def main() -> None:
         print(f"load: 12 layers {theta:g} deg g {g:.3g} at the {name} step {settings or ''}: "
               f"{100 * row.get('sheared_error', math.nan):+.2f} % ({row['wall_time']:.1f} s) "
               f"{row.get('failed', '')}", flush=True)
+    # the same 2 deg film with solves far tighter than the load section's: what is left is not
+    # the solves' stopping
+    tight = {"density_tolerance": 1e-6, "viscosity_tolerance": 1e-5}
+    if "tight" in args.sections and not args.quick:
+        row = in_own_process("film", layers=12, theta=2.0, nu=0.1, d=d, max_time_step=step,
+                             settings=tight, sheared_strain=LONG_STRAIN, max_sheared_steps=10**6)
+        results["tight"].append({**row, "step_name": "sheared"})
+        print(f"tight: 12 layers 2 deg {tight}: {100 * row.get('sheared_error', math.nan):+.2f} % "
+              f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -558,7 +568,7 @@ def print_tables(results: dict) -> None:
         print("\n| step | slope | g (m/s²) | normal load | settings | error, strains 24–48 | "
               "range | steps | wall (s) |")
         print("|---|---|---|---|---|---|---|---|---|")
-        for r in results["load"]:
+        for r in results["load"] + results.get("tight", []):
             load = (r["gravity"] * math.cos(math.radians(r["slope"]))
                     / (9.81 * math.cos(math.radians(2.0))))
             settings = ", ".join(f"{k} {v:g}" for k, v in r["settings"].items()) or "–"
