@@ -3,6 +3,7 @@ scenes/model2_similar.py on the paper's own flank), measured across the flow.
 
     python benchmarks/channel.py [--scene NAME] [--set NAME=VALUE ...] [--output NAME]
                                  [--run DIR] [--sections N] [--quick]
+                                 [--field viscosity|age|crystal_fraction]
 
 Runs the scene (its defaults: d = 0.05 m, 8 particles through the depth scale, to 90 s; with
 --quick the preview's d = 0.1 m; --set as ``lava-taichi run``) into DIR (default
@@ -12,7 +13,8 @@ cuts every snapshot across its flow (lava_taichi.analysis.across, as ``lava-taic
 section holds, the share of sections that are a channel or a tube, the levees (width, height
 above the channel floor, viscosity), the flowing core (width, area, speed, viscosity) and the
 flow's thickness in particle diameters; stiff lava by viscosity, or by age with
-``--field age`` (a control run whose viscosity does not rise with age). Writes
+``--field age`` (a control run whose viscosity does not rise with age), or by crystal fraction
+with ``--field crystal_fraction`` (model 3). Writes
 benchmarks/results/OUTPUT.json and OUTPUT.png (default OUTPUT: the scene's name; the measures
 against time, and the middle section at four times) and prints the table of
 docs/validation/channels.md.
@@ -107,7 +109,8 @@ def summarise(result, particles: int, d: float) -> dict:
     }
 
 
-LABELS = {"viscosity": "log10 viscosity (Pa s)", "age": "age (s)"}
+LABELS = {"viscosity": "log10 viscosity (Pa s)", "age": "age (s)",
+          "crystal_fraction": "crystal fraction"}
 
 
 def plot(rows: list[dict], results: dict, field: str, title: str, path: Path) -> None:
@@ -183,7 +186,7 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     parser.add_argument("--output", help="name of the results and of the run folder")
     parser.add_argument("--run", type=Path, help="run folder (default runs/OUTPUT)")
-    parser.add_argument("--field", default="viscosity", choices=("viscosity", "age"))
+    parser.add_argument("--field", default="viscosity", choices=tuple(LABELS))
     parser.add_argument("--sections", type=int, default=8)
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
