@@ -2,19 +2,20 @@
 
 Each step the particles are sorted by the hash bucket of their cell (counting sort: count,
 prefix sum, scatter), the particle state is reordered in that order so neighbours lie close in
-memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous), and every
-particle's neighbours (all j != i with |x_i - x_j| < r) are listed once and reused by every pass
-of the step (lists measured 4-6x faster than searching cells in each pass), with the
-kernel slope W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij
-without a square root. The search writes each particle's row of ``max_neighbours`` slots;
-the rows are then compacted into one array, particle i's pairs at first[i] to first[i + 1], by
-the step's first pass over the pairs (the density and the DFSPH factors, dfsph.py, which needs
-each pair's distance anyway): a pass streams only the pairs, and at 1e5-1e6 particles a step
-took 0.7-0.8 of its time over the rows (docs/design/neighbours.md). The grid is hashed
-(Teschner et al. 2003), so it needs no domain bounds and costs memory in proportion to the
-particle count, not to the terrain's extent. Within a bucket the particles keep their previous
-relative order, so the sort, and with it every sum over neighbours, is deterministic. The state itself is reordered only every few steps (``sort`` then
-returns the permutation to apply); in between, lists reach particles through ``order``.
+memory (the hash keeps blocks of 8 x 8 x 8 cells contiguous), and every particle's neighbours
+(all j != i with |x_i - x_j| < r) are listed once and reused by every pass of the step (lists
+measured 4-6x faster than searching cells in each pass), with the kernel slope
+W'(|x_ij|)/|x_ij| of every pair, so that a pass gets grad W_ij = slope_ij x_ij without a square
+root. The search writes each particle's row of ``max_neighbours`` slots; the rows are then
+compacted into one array, particle i's pairs at first[i] to first[i + 1], by the step's first
+pass over the pairs (the density and the DFSPH factors, dfsph.py, which needs each pair's
+distance anyway): a pass streams only the pairs, and at 1e5-1e6 particles a step took 0.7-0.8
+of its time over the rows (docs/design/neighbours.md). The grid is hashed (Teschner et al.
+2003), so it needs no domain bounds and costs memory in proportion to the particle count, not
+to the terrain's extent. Within a bucket the particles keep their previous relative order, so
+the sort, and with it every sum over neighbours, is deterministic. The state itself is
+reordered only every few steps (``sort`` then returns the permutation to apply); in between,
+lists reach particles through ``order``.
 
 Periodic axes. Along an axis of period L (a scene's ``period``: a film or a two-dimensional
 current with no ends) the cells are L / floor(L / r) wide, at least r, and their index wraps, so
