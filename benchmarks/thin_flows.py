@@ -443,31 +443,27 @@ def main() -> None:
     # the 12-layer film at 2 deg, nu = 0.1, against its normal load: the same film; its forcing
     # g sin(theta) at 10 deg, with a fifth of the normal load g cos(theta); each at the sheared
     # films' step and at the nu = 0.01 films' (5.2 times longer), and with the density or the
-    # viscosity solve stopped ten times tighter, or both
+    # viscosity solve stopped ten times tighter, or both ("load"); and at the sheared step with
+    # both solves far tighter still ("tight": what is left is not the solves' stopping)
     light = 9.81 * math.sin(math.radians(2.0)) / math.sin(math.radians(10.0))
     steps = {"sheared": step, "film table": viscous_end(12, 0.01, d) / 60}
-    load = [(theta, g, name, settings) for name in steps
-            for theta, g, settings in ((2.0, 9.81, {}), (10.0, light, {}),
-                                       (2.0, 9.81, {"density_tolerance": 1e-5}),
-                                       (2.0, 9.81, {"viscosity_tolerance": 1e-3}),
-                                       (2.0, 9.81, {"density_tolerance": 1e-5,
-                                                    "viscosity_tolerance": 1e-3}))]
-    for theta, g, name, settings in load if "load" in args.sections and not args.quick else ():
+    loaded = [("load", theta, g, name, settings) for name in steps
+              for theta, g, settings in ((2.0, 9.81, {}), (10.0, light, {}),
+                                         (2.0, 9.81, {"density_tolerance": 1e-5}),
+                                         (2.0, 9.81, {"viscosity_tolerance": 1e-3}),
+                                         (2.0, 9.81, {"density_tolerance": 1e-5,
+                                                      "viscosity_tolerance": 1e-3}))]
+    loaded.append(("tight", 2.0, 9.81, "sheared",
+                   {"density_tolerance": 1e-6, "viscosity_tolerance": 1e-5}))
+    for section, theta, g, name, settings in loaded if not args.quick else ():
+        if section not in args.sections:
+            continue
         row = in_own_process("film", layers=12, theta=theta, nu=0.1, d=d, gravity=g,
                              max_time_step=steps[name], settings=settings,
                              sheared_strain=LONG_STRAIN, max_sheared_steps=10**6)
-        results["load"].append({**row, "step_name": name})
-        print(f"load: 12 layers {theta:g} deg g {g:.3g} at the {name} step {settings or ''}: "
-              f"{100 * row.get('sheared_error', math.nan):+.2f} % ({row['wall_time']:.1f} s) "
-              f"{row.get('failed', '')}", flush=True)
-    # the same 2 deg film with solves far tighter than the load section's: what is left is not
-    # the solves' stopping
-    tight = {"density_tolerance": 1e-6, "viscosity_tolerance": 1e-5}
-    if "tight" in args.sections and not args.quick:
-        row = in_own_process("film", layers=12, theta=2.0, nu=0.1, d=d, max_time_step=step,
-                             settings=tight, sheared_strain=LONG_STRAIN, max_sheared_steps=10**6)
-        results["tight"].append({**row, "step_name": "sheared"})
-        print(f"tight: 12 layers 2 deg {tight}: {100 * row.get('sheared_error', math.nan):+.2f} % "
+        results[section].append({**row, "step_name": name})
+        print(f"{section}: 12 layers {theta:g} deg g {g:.3g} at the {name} step "
+              f"{settings or ''}: {100 * row.get('sheared_error', math.nan):+.2f} % "
               f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
