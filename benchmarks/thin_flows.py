@@ -42,6 +42,7 @@ import math
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -55,11 +56,13 @@ RHO = 1000.0
 SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its sheared reading
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
-SECTIONS = ("turned", "films", "sheared", "viscous", "long", "load", "tight", "currents",
-            "dam_breaks", "inertia")
+SECTIONS = ("turned", "films", "sheared", "viscous", "long", "load", "tight", "ensemble",
+            "corrected", "currents", "dam_breaks", "inertia")
 VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
 LONG_STRAIN = 48.0  # the strain to which the "long" section runs its films
+ENSEMBLE_SEEDS = 6  # trajectories of each film of the "ensemble" section
+JITTER = 1e-4  # of d: the random start displacement that puts a film on another trajectory
 
 
 def turned(theta: float, surface: str) -> dict:
@@ -116,13 +119,17 @@ def viscous_end(layers: int, nu: float, d: float, viscous_times: float = 3.0) ->
 def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: float = 3.0,
          sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
          max_time_step: float | None = None, min_steps: int = 0,
-         settings: dict | None = None, gravity: float = 9.81) -> dict:
+         settings: dict | None = None, gravity: float = 9.81, seed: int | None = None,
+         shares: bool = False) -> dict:
     """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
     ``viscous_times`` h^2 / nu (or ``min_steps`` steps of ``max_time_step``, if longer) and,
     where it takes at most ``max_sheared_steps`` more steps, once sheared out of its start
     lattice (see ``sheared_reading``); Delta t is capped at ``max_time_step`` (default a
     sixtieth of the viscous times); ``settings`` overrides run parameters (the solvers'
-    tolerances); ``gravity`` is g (m/s^2), in the run and in Nusselt's speed."""
+    tolerances); ``gravity`` is g (m/s^2), in the run and in Nusselt's speed; ``seed``: the
+    start lattice displaced at random by JITTER d (another trajectory of the same film);
+    ``shares``: each reading also carries the pressure's share of the shear stress
+    (``pressure_shares``)."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -140,8 +147,11 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
                              "end_time": end, "max_time_step": max_time_step,
                              "gravity": gravity, **(settings or {})})
     angle = math.radians(theta)
-    scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
-                  planes=[floor(0.0)], gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
+    positions = sampling.box((0, 0, 0), (length, length, depth), d)
+    if seed is not None:
+        positions += np.random.default_rng(seed).normal(scale=JITTER * d, size=positions.shape)
+    scene = Scene("film", params, positions, planes=[floor(0.0)],
+                  gravity_direction=(math.sin(angle), 0.0, -math.cos(angle)),
                   period=(length, length, 0.0))
     started = time.perf_counter()
     simulation = lt.Simulation(scene)
@@ -162,7 +172,9 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
             while due and record.time >= due[0] * (1 - 1e-9):
                 due.pop(0)
             series.append({"time": record.time, "strain": exact * record.time / thickness,
-                           "error": error()})
+                           "error": error(),
+                           **({"pressure_shares": pressure_shares(simulation, layers)}
+                              if shares else {})})
 
     simulation.run(until=end, on_step=read)
     at_end = error()
@@ -170,28 +182,72 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
         simulation.run(until=sheared_end, on_step=read)
     records = simulation.records
     return {"layers": layers, "slope": theta, "nu": nu, "particle_diameter": d,
-            "settings": settings or {}, "gravity": gravity,
+            "settings": settings or {}, "gravity": gravity, "seed": seed,
             "thickness_in_d": thickness / d, "nusselt": exact, "error": at_end,
             "max_time_step": max_time_step,
             "strain": exact * end / thickness, "series": series,
-            **(sheared_reading(series, viscous_time) if sheared else {}),
+            **(sheared_reading(series, viscous_time, shares) if sheared else {}),
             "steps": simulation.steps, "max_speed": max(r.max_speed for r in records),
             "unconverged": sum(r.unconverged for r in records),
             "wall_time": time.perf_counter() - started}
 
 
-def sheared_reading(series: list[dict], viscous_time: float) -> dict:
+def pressure_shares(simulation, layers: int) -> list[float]:
+    """The pressure's share of the shear stress across planes between a film's lattice layers
+    (the planes at 1 to layers - 2 layers above the floor): the sum of the x forces that the
+    particles below a plane exert on those above it by pressure (m^2 (P_i + P_j) grad W_ij,
+    dfsph.py, with its corrected gradient where the run corrects them), over the weight of
+    those above along the slope. In a continuum a pressure carries
+    no shear stress, so the viscous pairs and the floor's friction carry all of it."""
+    from lava_taichi.discretization import bcc_cube_edge, support_radius
+    from lava_taichi.solver.sph_kernel import dw_np
+
+    state, p = simulation.state, simulation.params
+    n = state.n
+    x = state.x.to_numpy()[:n]
+    pressure = simulation.pressure_solver.pressure.to_numpy()[:n]
+    d, r = p.particle_diameter, support_radius(p.particle_diameter)
+    mass = p.density * d**3
+    offset = x[:, None, :] - x[None, :, :]
+    for axis, period in enumerate(simulation.scene.period):
+        if period > 0:
+            offset[..., axis] -= period * np.round(offset[..., axis] / period)
+    distance = np.linalg.norm(offset, axis=-1)
+    near = (distance > 0) & (distance < r)
+    slope = np.zeros_like(distance)
+    slope[near] = dw_np(distance[near] / r) / (r**4 * distance[near])
+    gradient = slope[..., None] * offset
+    if p.gradient_correction:  # the pairs' gradients as the solves use them (dfsph.py)
+        L = simulation.pressure_solver.correction.to_numpy()[:n]
+        gradient = np.einsum("ijab,ijb->ija", 0.5 * (L[:, None] + L[None, :]), gradient)
+    force_x = -mass**2 * (pressure[:, None] + pressure[None, :]) * gradient[..., 0]
+    along_slope = mass * p.gravity * simulation.scene.gravity_direction[0]
+    shares = []
+    for plane in 0.5 * bcc_cube_edge(d) * np.arange(1, layers - 1):
+        above = x[:, 2] > plane
+        crossing = above[:, None] & ~above[None, :]
+        shares.append(float(-force_x[crossing].sum() / (along_slope * above.sum())))
+    return shares
+
+
+def sheared_reading(series: list[dict], viscous_time: float, shares: bool = False) -> dict:
     """The film's error once its lattice has slid out of register: a film first runs at
     Nusselt's speed in the lattice it started in, then, over its first strains, its layers slide
     over one another and re-form, and its speed swings (docs/validation/slopes.md). The reading is
     the mean and range of the error over the second half of a run to SHEARED_STRAIN, and no
     earlier than two viscous times (the slowest viscous mode of the start, exp(-pi^2 t /
-    (4 t_nu)), is then below 1 %)."""
-    last = series[-1]["time"]
-    window = [row["error"] for row in series
-              if row["time"] >= max(0.5 * last, 2.0 * viscous_time)]
-    return {"sheared_error": float(np.mean(window)), "sheared_range": [min(window), max(window)],
-            "sheared_strain": series[-1]["strain"]}
+    (4 t_nu)), is then below 1 %); with ``shares``, the pressure's share of the shear stress at
+    each plane (``pressure_shares``), averaged over the same readings."""
+    start = max(0.5 * series[-1]["time"], 2.0 * viscous_time)
+    window = [row for row in series if row["time"] >= start]
+    errors = [row["error"] for row in window]
+    reading = {"sheared_error": float(np.mean(errors)),
+               "sheared_range": [min(errors), max(errors)],
+               "sheared_strain": series[-1]["strain"]}
+    if shares:
+        reading["pressure_shares"] = np.mean([row["pressure_shares"] for row in window],
+                                             axis=0).tolist()
+    return reading
 
 
 def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length: float = 0.25,
@@ -375,6 +431,8 @@ def main() -> None:
     parser.add_argument("--skip-dam-break", action="store_true")
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS),
                         help="run only these; the others are kept from the results file")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="runs of the ensemble section at a time (each on one thread)")
     parser.add_argument("--one", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
@@ -465,6 +523,28 @@ def main() -> None:
         print(f"{section}: 12 layers {theta:g} deg g {g:.3g} at the {name} step "
               f"{settings or ''}: {100 * row.get('sheared_error', math.nan):+.2f} % "
               f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
+    # films at nu = 0.1 at the sheared films' step, run to LONG_STRAIN from ENSEMBLE_SEEDS
+    # starts displaced at random: the spread of a sheared reading between trajectories, and the
+    # pressure's share of the shear stress ("ensemble"); the 12-layer ones at 2 and 10 deg again
+    # with the pressure's gradients corrected ("corrected")
+    ensembles = {"ensemble": ([(12, 2.0, 9.81), (12, 10.0, light), (12, 10.0, 9.81),
+                               (6, 10.0, 9.81), (3, 10.0, 9.81)], {}),
+                 "corrected": ([(12, 2.0, 9.81), (12, 10.0, 9.81)], {"gradient_correction": True})}
+    for section, (films, settings) in ensembles.items():
+        if section not in args.sections or args.quick:
+            continue
+        cases = [case for case in films for _ in range(ENSEMBLE_SEEDS)]
+        seeds = [k % ENSEMBLE_SEEDS for k in range(len(cases))]
+        with ThreadPoolExecutor(args.jobs) as pool:  # each run is a process of its own
+            rows = pool.map(lambda case, seed: in_own_process(
+                "film", layers=case[0], theta=case[1], nu=0.1, d=d, gravity=case[2],
+                max_time_step=step, sheared_strain=LONG_STRAIN, max_sheared_steps=10**6,
+                settings=settings, seed=seed, shares=True), cases, seeds)
+            for (layers, theta, g), seed, row in zip(cases, seeds, rows):
+                results[section].append({"slope": theta, "gravity": g, "seed": seed, **row})
+                print(f"{section}: {layers} layers {theta:g} deg g {g:.3g} seed {seed}: "
+                      f"{100 * row.get('sheared_error', math.nan):+.2f} % "
+                      f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
         for d in ((0.01,) if args.quick else (0.01, 0.005)):
             row = in_own_process("current", theta=theta, d=d)
@@ -573,6 +653,32 @@ def print_tables(results: dict) -> None:
                   f"{r['gravity']:.3g} | {load:.2f} | {settings} | "
                   f"{100 * r['sheared_error']:+.2f} % | {100 * low:+.1f}..{100 * high:+.1f} % | "
                   f"{r['steps']} | {r['wall_time']:.0f} |")
+    ensembles = results.get("ensemble", []) + results.get("corrected", [])
+    if ensembles:
+        print(f"\nFilms at nu = 0.1 m^2/s run to a strain of {LONG_STRAIN:g} from "
+              f"{ENSEMBLE_SEEDS} starts displaced at random by {JITTER:g} d: the mean of their "
+              f"errors over strains {LONG_STRAIN / 2:g}-{LONG_STRAIN:g}, its standard error, "
+              "the spread between them, and the pressure's share of the shear stress across "
+              "the planes between lattice layers (the mean over planes and runs, and its "
+              "largest plane)")
+        print("\n| layers | slope | g (m/s²) | normal load / forcing | gradients | mean error | "
+              "standard error | runs' errors | pressure's share | at most | wall (s) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        def case(row):
+            return (row["layers"], row["slope"], row["gravity"],
+                    bool(row["settings"].get("gradient_correction")))
+        for layers, theta, g, corrected in sorted({case(r) for r in ensembles},
+                                                  key=lambda c: (-c[0], c[1], -c[2], c[3])):
+            rows = [r for r in ensembles
+                    if case(r) == (layers, theta, g, corrected) and "failed" not in r]
+            errors = np.array([r["sheared_error"] for r in rows])
+            shares = np.mean([r["pressure_shares"] for r in rows], axis=0)
+            standard_error = errors.std(ddof=1) / math.sqrt(len(errors))
+            print(f"| {layers} | {theta:g}° | {g:.3g} | {1 / math.tan(math.radians(theta)):.1f} "
+                  f"| {'corrected' if corrected else 'plain'} "
+                  f"| {100 * errors.mean():+.2f} % | {100 * standard_error:.2f} % "
+                  f"| {' '.join(f'{100 * e:+.1f}' for e in errors)} | {100 * shares.mean():.1f} % "
+                  f"| {100 * shares.max():.1f} % | {sum(r['wall_time'] for r in rows):.0f} |")
     if results.get("viscous"):
         print(f"\nThe stiffest films after at least {VISCOUS_STEPS} steps, at the step of "
               f"g dt^2 / d = {SHEARED_FALL:g} (a scene's) and at the film table's")

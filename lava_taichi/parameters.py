@@ -180,6 +180,10 @@ _DECLARATIONS = [
        "solver", low=0.0, high=1.0, low_open=True),
     _p("max_viscosity_iterations", "", 100, "iteration cap of the viscosity solve", "solver",
        low=1, high=10000, kind=int),
+    _p("gradient_correction", "", False, "pressure solves: correct each pair's kernel gradient "
+       "by the particles' moment matrices, so that a hydrostatic load does not shear a sheared "
+       "particle arrangement (for flows on slopes under about 5 degrees; one more pass a step)",
+       "solver", kind=bool),
     _p("max_neighbours", "", 64, "capacity of each particle's neighbour list", "solver", low=27,
        high=1024, kind=int),
     _p("arch", "", "cpu", "Taichi backend", "solver", choices=("cpu", "cuda", "vulkan", "gpu"),

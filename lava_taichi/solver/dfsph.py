@@ -23,7 +23,17 @@ changes velocities by  dv_i = -dt (m sum_j (P_i + P_j) grad W_ij + rho0 P_i grad
   the DFSPH factor makes plain Jacobi cautious, and 1.5 halves the dam break's iterations; the
   first iteration stays plain, so the one iteration a resting pool needs kicks nobody;
 * the solid term is rho0 P_i grad psi_i, as in SPLisHSPlasH's DFSPH (doubled, or with the
-  lava's pressure extrapolated into the solid, it made the dam break lag).
+  lava's pressure extrapolated into the solid, it made the dam break lag);
+* with ``gradient_correction``, every pair's gradient in the divergence, the velocity correction
+  and the factor is (L_i + L_j) / 2 grad W_ij, L_i the inverse of particle i's moment
+  M_i = sum_j (m / rho0) (x_j - x_i) (x) grad W_ij (Bonet & Lok 1999, Comput. Methods Appl.
+  Mech. Eng. 180: the gradient of a linear field made exact), averaged over the pair so that
+  pair forces stay equal and opposite. M is the identity in a continuum; in a sheared particle
+  arrangement its xz term is a few tenths of a per cent, and a hydrostatic pressure gradient,
+  1 / tan(theta) times a film's forcing on a slope theta, pushes through it against the flow
+  (the 12-layer film at 2 degrees ran 2.2 % slow: docs/validation/slopes.md). L is the identity
+  within a support of a solid and where a particle has fewer than INTERIOR_NEIGHBOURS (a free
+  surface): there M lacks the solid's or the air's side and is no arrangement's error.
 
 Iterations run ``CHUNK`` at a time inside one kernel; a device flag ends them on convergence,
 so Python reads one flag per chunk instead of an error per iteration.
@@ -49,6 +59,9 @@ CHUNK = ITERATIONS_PER_LAUNCH
 # support 2d) are in reach; the solid counts with the neighbours a full support would hold.
 DEFICIENT_NEIGHBOURS = 20
 FULL_SUPPORT_NEIGHBOURS = 4.0 / 3.0 * math.pi * 2.0**3
+# the gradient correction's interior: neighbours within a support (the solid's L is the identity)
+INTERIOR_NEIGHBOURS = 0.9 * FULL_SUPPORT_NEIGHBOURS
+MIN_MOMENT_DETERMINANT = 0.2  # a moment this far from the identity is not corrected (1 at best)
 
 
 @dataclass(frozen=True)
@@ -61,6 +74,7 @@ class PressureConfig(FromParams):
     divergence_tolerance: float
     max_density_iterations: int
     max_divergence_iterations: int
+    gradient_correction: bool
 
 
 @ti.data_oriented
@@ -92,8 +106,22 @@ class DFSPH:
         self.excess_max = ti.field(ti.f64, ())
         self.active = ti.field(ti.i32, ())
         self.iterations = ti.field(ti.i32, ())
+        # a particle's sums over its pairs (``add_pair``), in the precision Taichi now runs at
+        self.factor_sums = ti.types.struct(grad_sum=ti.types.vector(3, float), square_sum=float,
+                                           fall=ti.types.vector(3, float), rate=float)
+        self.corrected = config.gradient_correction
+        if self.corrected:  # L_i of the module docstring
+            self.correction = ti.Matrix.field(3, 3, float, capacity)
 
     # --- sums over neighbours ---------------------------------------------------------------
+    @ti.func
+    def gradient(self, i, j, k, xij):
+        """m grad W_ij of listed pair k (x_ij = x_i - x_j), corrected if so configured."""
+        g = (self.m * self.grid.slope[k]) * xij
+        if ti.static(self.corrected):
+            g = (0.5 * (self.correction[i] + self.correction[j])) @ g
+        return g
+
     @ti.func
     def density_rate(self, i):
         x, v = ti.static(self.state.x, self.state.v)
@@ -102,7 +130,7 @@ class DFSPH:
         rate = self.rho0 * vi.dot(self.boundary.grad[i])
         for k in range(self.grid.first[i], self.grid.first[i + 1]):
             j = self.grid.neighbours[k]
-            rate += self.m * self.grid.slope[k] * (vi - v[j]).dot(self.grid.offset(xi, x[j]))
+            rate += (vi - v[j]).dot(self.gradient(i, j, k, self.grid.offset(xi, x[j])))
         return rate
 
     @ti.func
@@ -115,11 +143,53 @@ class DFSPH:
         change = (self.rho0 * Pi) * self.boundary.grad[i]
         for k in range(self.grid.first[i], self.grid.first[i + 1]):
             j = self.grid.neighbours[k]
-            change += (self.m * self.grid.slope[k] * (Pi + P[j])) * self.grid.offset(xi, x[j])
+            change += (Pi + P[j]) * self.gradient(i, j, k, self.grid.offset(xi, x[j]))
         if not self.state.is_held(i):
             self.state.v[i] -= scale * change
 
     # --- density and factor -----------------------------------------------------------------
+    @ti.func
+    def add_pair(self, j, g, vi, free_i, sums: ti.template()):
+        """Add pair (i, j), of gradient g = m grad W_ij, to i's ``factor_sums``: grad_sum and
+        square_sum make S_i, rate is rate_i (module docstring), fall is d rate_i / d(g dt) when
+        every free particle gains g dt."""
+        sums.grad_sum += g
+        if not self.state.is_held(j):  # a held neighbour does not give way to P_i
+            sums.square_sum += g.dot(g)
+        if ti.static(self.state.inflow):
+            sums.fall += (free_i - (0.0 if self.state.is_held(j) else 1.0)) * g
+        sums.rate += (vi - self.state.v[j]).dot(g)
+
+    @ti.func
+    def start_sums(self, i, free_i):
+        """i's ``factor_sums`` before its pairs: the solid's terms."""
+        grad = self.boundary.grad[i]
+        return self.factor_sums(grad_sum=self.rho0 * grad, square_sum=0.0,
+                          fall=(free_i * self.rho0) * grad,
+                          rate=self.rho0 * self.state.v[i].dot(grad))
+
+    @ti.func
+    def store_factor(self, i, sums):
+        """beta_i = 1 / S_i, the density rate at the step's start and its change per second of
+        free fall, and i's part of the divergence the step starts from."""
+        self.start_rate[i] = sums.rate
+        self.fall_rate[i] = sums.fall.dot(ti.Vector(self.gravity))
+        S = sums.grad_sum.norm_sqr() + sums.square_sum
+        self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
+        if not self.deficient(i) and not self.state.is_held(i):
+            self.divergence_sum[None] += ti.max(sums.rate, 0.0)
+
+    @ti.func
+    def correction_of(self, i, moment):
+        """L_i (module docstring): the inverse of the moment in the interior, else the
+        identity."""
+        L = ti.Matrix.identity(float, 3)
+        neighbours = ti.cast(self.grid.count[i], float)
+        interior = self.boundary.psi[i] <= 0.0 and neighbours >= INTERIOR_NEIGHBOURS
+        if interior and moment.determinant() > MIN_MOMENT_DETERMINANT:
+            L = moment.inverse()
+        return L
+
     @ti.kernel
     def _density_and_factor(self, n: ti.i32, r: ti.f64, serial: ti.template()):
         x = ti.static(self.state.x)
@@ -130,34 +200,44 @@ class DFSPH:
         for i in range(n):
             xi = x[i]
             vi = self.state.v[i]
-            rate = self.rho0 * vi.dot(self.boundary.grad[i])
-            rho = self.self_density + self.rho0 * self.boundary.psi[i]
-            grad_sum = self.rho0 * self.boundary.grad[i]
-            square_sum = 0.0
             free_i = 0.0 if self.state.is_held(i) else 1.0
-            fall = free_i * grad_sum  # d rate / d(g dt), when every free particle gains g dt
+            rho = self.self_density + self.rho0 * self.boundary.psi[i]
+            sums = self.start_sums(i, free_i)
+            moment = ti.Matrix.zero(float, 3, 3)
             for k in range(self.grid.count[i]):  # listing the pairs the search found
                 j = self.grid.candidate(i, k)
                 xij = self.grid.offset(xi, x[j])
                 distance = xij.norm()
                 rho += self.m * W(distance, self.r)
                 g = (self.m * self.grid.list_pair(i, k, j, distance, r)) * xij
-                grad_sum += g
-                if not self.state.is_held(j):  # a held neighbour does not give way to P_i
-                    square_sum += g.dot(g)
-                if ti.static(self.state.inflow):
-                    fall += (free_i - (0.0 if self.state.is_held(j) else 1.0)) * g
-                rate += (vi - self.state.v[j]).dot(g)
+                self.add_pair(j, g, vi, free_i, sums)
+                if ti.static(self.corrected):
+                    moment -= (g / self.rho0).outer_product(xij)
             self.state.rho[i] = rho
-            self.start_rate[i] = rate
-            self.fall_rate[i] = fall.dot(ti.Vector(self.gravity))
-            S = grad_sum.norm_sqr() + square_sum
-            self.beta[i] = 1.0 / S if S > self.beta_floor else 0.0
-            if not self.deficient(i) and not self.state.is_held(i):
-                self.divergence_sum[None] += ti.max(rate, 0.0)
+            if ti.static(self.corrected):  # the factor waits for every L (_corrected_factor)
+                self.correction[i] = self.correction_of(i, moment)
+            else:
+                self.store_factor(i, sums)
             excess = ti.max(rho / self.rho0 - 1.0, 0.0)
             self.excess_sum[None] += excess
             ti.atomic_max(self.excess_max[None], excess)
+
+    @ti.kernel
+    def _corrected_factor(self, n: ti.i32, serial: ti.template()):
+        """The factor and rates of ``_density_and_factor`` with the corrected gradients, once
+        every particle's L is known."""
+        x = ti.static(self.state.x)
+        ti.loop_config(serialize=serial)
+        for i in range(n):
+            xi = x[i]
+            vi = self.state.v[i]
+            free_i = 0.0 if self.state.is_held(i) else 1.0
+            sums = self.start_sums(i, free_i)
+            for k in range(self.grid.first[i], self.grid.first[i + 1]):
+                j = self.grid.neighbours[k]
+                self.add_pair(j, self.gradient(i, j, k, self.grid.offset(xi, x[j])), vi, free_i,
+                              sums)
+            self.store_factor(i, sums)
 
     # --- warm start of the density solve --------------------------------------------------
     @ti.kernel
@@ -261,6 +341,8 @@ class DFSPH:
         after ``grid.search``: the same pass lists the pairs the search found (one pass over
         them, one square root a pair, instead of a listing pass and a density pass)."""
         self._density_and_factor(n, self.r, serial_for(n))
+        if self.corrected:
+            self._corrected_factor(n, serial_for(n))
 
     def solve_density(self, n: int, dt: float, tolerance: float | None = None) -> tuple[int, bool]:
         """Iterate the constant-density solve (after ``warm_start_density``) until the mean
