@@ -2,6 +2,8 @@
 lattice: a hydrostatic pressure pushes the interior straight up, exactly, and its pair forces
 stay equal and opposite; uncorrected, the same pressure pushes the lattice along its shear."""
 
+from functools import cache
+
 import numpy as np
 import pytest
 import taichi as ti
@@ -28,6 +30,7 @@ def pressure_acceleration(solver: ti.template(), pressure: ti.template(), n: ti.
         solver.correct_velocity(i, pressure, 1.0)
 
 
+@cache  # one simulation per setting, shared by the tests
 def hydrostatic_push(correct: bool):
     """The pressure acceleration of the hydrostatic pressure p = rho g (H - z) in a lattice
     sheared along x, its positions, and the solid's part of it (rho0 P grad psi)."""
