@@ -1,6 +1,6 @@
 """Flows on inclines with a few particles through their depth: against exact and reference answers.
 
-    python benchmarks/thin_flows.py [--quick] [--skip-dam-break] [--sections films ...]
+    python benchmarks/thin_flows.py [--quick] [--skip-dam-break] [--sections films ...] [--jobs N]
 
 1. The turned scene: a block of lava released on a plane tilted by theta (and on a terrain
    heightfield of that plane) with gravity vertical, against the same block on a horizontal
@@ -18,7 +18,11 @@
    and the 12-layer film at 2 degrees, nu = 0.1, against the same forcing g sin(theta) at 10
    degrees with g scaled down (a fifth of the normal load), at two steps and with the density or
    viscosity solve stopped tighter (``load``), and at the first of those steps with both solves
-   stopped 100-1000 times tighter than the defaults (``tight``).
+   stopped 100-1000 times tighter than the defaults (``tight``); and the films at nu = 0.1
+   m^2/s (12 layers at 2 and 10 degrees, at 10 degrees with a fifth of the load, 6 and 3 layers
+   at 10 degrees) from six starts displaced at random, for the spread between trajectories and
+   the pressure's share of the shear stress (``ensemble``), and the 12-layer ones again with
+   ``gradient_correction`` (``corrected``).
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -197,8 +201,8 @@ def pressure_shares(simulation, layers: int) -> list[float]:
     (the planes at 1 to layers - 2 layers above the floor): the sum of the x forces that the
     particles below a plane exert on those above it by pressure (m^2 (P_i + P_j) grad W_ij,
     dfsph.py, with its corrected gradient where the run corrects them), over the weight of
-    those above along the slope. In a continuum a pressure carries
-    no shear stress, so the viscous pairs and the floor's friction carry all of it."""
+    those above along the slope. In a continuum a pressure carries no shear stress, so the
+    viscous pairs and the floor's friction carry all of it."""
     from lava_taichi.discretization import bcc_cube_edge, support_radius
     from lava_taichi.solver.sph_kernel import dw_np
 
@@ -432,7 +436,7 @@ def main() -> None:
     parser.add_argument("--sections", nargs="+", choices=SECTIONS, default=list(SECTIONS),
                         help="run only these; the others are kept from the results file")
     parser.add_argument("--jobs", type=int, default=1,
-                        help="runs of the ensemble section at a time (each on one thread)")
+                        help="runs of the ensemble sections at a time (each on one thread)")
     parser.add_argument("--one", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
@@ -664,9 +668,11 @@ def print_tables(results: dict) -> None:
         print("\n| layers | slope | g (m/s²) | normal load / forcing | gradients | mean error | "
               "standard error | runs' errors | pressure's share | at most | wall (s) |")
         print("|---|---|---|---|---|---|---|---|---|---|---|")
+
         def case(row):
             return (row["layers"], row["slope"], row["gravity"],
                     bool(row["settings"].get("gradient_correction")))
+
         for layers, theta, g, corrected in sorted({case(r) for r in ensembles},
                                                   key=lambda c: (-c[0], c[1], -c[2], c[3])):
             rows = [r for r in ensembles

@@ -181,9 +181,9 @@ _DECLARATIONS = [
     _p("max_viscosity_iterations", "", 100, "iteration cap of the viscosity solve", "solver",
        low=1, high=10000, kind=int),
     _p("gradient_correction", "", False, "pressure solves: correct each pair's kernel gradient "
-       "by the particles' moment matrices, so that a hydrostatic load does not shear a sheared "
-       "particle arrangement (for flows on slopes under about 5 degrees; one more pass a step)",
-       "solver", kind=bool),
+       "by the particles' moment matrices, so that a hydrostatic load pushes a sheared particle "
+       "arrangement straight up, not against its flow (for lava on slopes under about 5 "
+       "degrees; a step about 1.5 times dearer)", "solver", kind=bool),
     _p("max_neighbours", "", 64, "capacity of each particle's neighbour list", "solver", low=27,
        high=1024, kind=int),
     _p("arch", "", "cpu", "Taichi backend", "solver", choices=("cpu", "cuda", "vulkan", "gpu"),

@@ -27,7 +27,7 @@ def final_positions(scene, until, back=np.eye(3)):
     simulation = lt.Simulation(scene)
     simulation.run(until=until)
     ds = simulation.dataset()
-    return (ds["position"].values @ back)[np.argsort(ds["id"].values)], simulation.records
+    return (ds["position"].values @ back)[np.argsort(ds["id"].values)], simulation
 
 
 @pytest.mark.parametrize(("surface", "theta"), [("plane", 30.0), ("terrain", 2.0)])
@@ -48,10 +48,31 @@ def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
                        terrain=Heightfield(xs[0], ys[0], 0.5, 0.5, heights),
                        domain=(-4.0, 4.0, -2.0, 2.0, -20.0))
     expected, _ = final_positions(flat, 0.6)
-    found, records = final_positions(tilted, 0.6, back=rotation)
+    found, simulation = final_positions(tilted, 0.6, back=rotation)
     assert np.linalg.norm(expected - block, axis=1).max() > 0.2 * d  # it flowed (ids in order)
-    assert records[-1].pushed_out == 0
+    assert simulation.records[-1].pushed_out == 0
     # the same flow to round-off: nothing in the solver reads z as up or x, y as the ground
+    assert np.abs(found - expected).max() < 1e-6 * d
+
+
+def test_a_scene_with_corrected_gradients_turned_with_its_gravity_flows_as_the_flat_one():
+    """The same with ``gradient_correction``, in a block tall enough to have an interior,
+    where the pressure's gradients are corrected: the moments turn with the scene."""
+    d, theta = 0.1, 30.0
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": 0.4,
+                             "gradient_correction": True})
+    block = sampling.box((-0.5, -0.5, 0.0), (0.0, 0.5, 1.0), d)
+    rotation = turn(theta)
+    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
+    flat = Scene("flat", params, block, planes=[floor(0.0)], gravity_direction=(s, 0.0, -c))
+    tilted = Scene("tilted", params, block @ rotation.T,
+                   planes=[Plane((0.0, 0.0, 0.0), tuple(rotation @ [0.0, 0.0, 1.0]))])
+    expected, _ = final_positions(flat, 0.4)
+    found, simulation = final_positions(tilted, 0.4, back=rotation)
+    n = simulation.state.n
+    corrected = np.abs(simulation.pressure_solver.correction.to_numpy()[:n] - np.eye(3))
+    assert (corrected.max(axis=(1, 2)) > 1e-3).sum() >= 10  # an interior the correction reached
+    assert np.linalg.norm(expected - block, axis=1).max() > 0.2 * d
     assert np.abs(found - expected).max() < 1e-6 * d
 
 
@@ -124,7 +145,8 @@ def current_fronts(d, nu, theta, end, length, depth, **overrides):
     s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
     scene = Scene("current", params, positions, planes=[floor(0.0)],
                   gravity_direction=(s, 0.0, -c), period=(0.0, width, 0.0))
-    positions, records = final_positions(scene, end)
+    positions, simulation = final_positions(scene, end)
+    records = simulation.records
     cell = d / 5
     x = np.arange(-2 * length, 5 * length, cell) + 0.5 * cell
     start = np.where((x > 0) & (x < length), area / length, 0.0)[None, :]

@@ -165,8 +165,8 @@ class DFSPH:
         """i's ``factor_sums`` before its pairs: the solid's terms."""
         grad = self.boundary.grad[i]
         return self.factor_sums(grad_sum=self.rho0 * grad, square_sum=0.0,
-                          fall=(free_i * self.rho0) * grad,
-                          rate=self.rho0 * self.state.v[i].dot(grad))
+                                fall=(free_i * self.rho0) * grad,
+                                rate=self.rho0 * self.state.v[i].dot(grad))
 
     @ti.func
     def store_factor(self, i, sums):
