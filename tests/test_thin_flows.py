@@ -30,11 +30,10 @@ def final_positions(scene, until, back=np.eye(3)):
     return (ds["position"].values @ back)[np.argsort(ds["id"].values)], simulation
 
 
-@pytest.mark.parametrize(("surface", "theta"), [("plane", 30.0), ("terrain", 2.0)])
-def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
-    d = 0.1
-    params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": 0.6})
-    block = sampling.box((-0.4, -0.3, 0.0), (0.0, 0.3, 0.3), d)
+def flat_and_turned(params, block, theta, surface="plane"):
+    """The block's final positions on a horizontal floor with gravity turned by theta, and on
+    a plane (or a terrain heightfield of it) tilted by theta with gravity vertical, brought
+    back to the flat frame; and the tilted run's simulation."""
     rotation = turn(theta)
     s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
     flat = Scene("flat", params, block, planes=[floor(0.0)], gravity_direction=(s, 0.0, -c))
@@ -47,8 +46,17 @@ def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
         tilted = Scene("tilted", params, block @ rotation.T,
                        terrain=Heightfield(xs[0], ys[0], 0.5, 0.5, heights),
                        domain=(-4.0, 4.0, -2.0, 2.0, -20.0))
-    expected, _ = final_positions(flat, 0.6)
-    found, simulation = final_positions(tilted, 0.6, back=rotation)
+    expected, _ = final_positions(flat, params.end_time)
+    found, simulation = final_positions(tilted, params.end_time, back=rotation)
+    return expected, found, simulation
+
+
+@pytest.mark.parametrize(("surface", "theta"), [("plane", 30.0), ("terrain", 2.0)])
+def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
+    d = 0.1
+    params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": 0.6})
+    block = sampling.box((-0.4, -0.3, 0.0), (0.0, 0.3, 0.3), d)
+    expected, found, simulation = flat_and_turned(params, block, theta, surface)
     assert np.linalg.norm(expected - block, axis=1).max() > 0.2 * d  # it flowed (ids in order)
     assert simulation.records[-1].pushed_out == 0
     # the same flow to round-off: nothing in the solver reads z as up or x, y as the ground
@@ -58,17 +66,11 @@ def test_a_scene_turned_with_its_gravity_flows_as_the_flat_one(theta, surface):
 def test_a_scene_with_corrected_gradients_turned_with_its_gravity_flows_as_the_flat_one():
     """The same with ``gradient_correction``, in a block tall enough to have an interior,
     where the pressure's gradients are corrected: the moments turn with the scene."""
-    d, theta = 0.1, 30.0
+    d = 0.1
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": 1e3, "end_time": 0.4,
                              "gradient_correction": True})
     block = sampling.box((-0.5, -0.5, 0.0), (0.0, 0.5, 1.0), d)
-    rotation = turn(theta)
-    s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
-    flat = Scene("flat", params, block, planes=[floor(0.0)], gravity_direction=(s, 0.0, -c))
-    tilted = Scene("tilted", params, block @ rotation.T,
-                   planes=[Plane((0.0, 0.0, 0.0), tuple(rotation @ [0.0, 0.0, 1.0]))])
-    expected, _ = final_positions(flat, 0.4)
-    found, simulation = final_positions(tilted, 0.4, back=rotation)
+    expected, found, simulation = flat_and_turned(params, block, 30.0)
     n = simulation.state.n
     corrected = np.abs(simulation.pressure_solver.correction.to_numpy()[:n] - np.eye(3))
     assert (corrected.max(axis=(1, 2)) > 1e-3).sum() >= 10  # an interior the correction reached
