@@ -537,14 +537,13 @@ def main() -> None:
     for section, (films, settings) in ensembles.items():
         if section not in args.sections or args.quick:
             continue
-        cases = [case for case in films for _ in range(ENSEMBLE_SEEDS)]
-        seeds = [k % ENSEMBLE_SEEDS for k in range(len(cases))]
+        runs = [(case, seed) for case in films for seed in range(ENSEMBLE_SEEDS)]
         with ThreadPoolExecutor(args.jobs) as pool:  # each run is a process of its own
-            rows = pool.map(lambda case, seed: in_own_process(
-                "film", layers=case[0], theta=case[1], nu=0.1, d=d, gravity=case[2],
+            rows = pool.map(lambda run: in_own_process(
+                "film", layers=run[0][0], theta=run[0][1], nu=0.1, d=d, gravity=run[0][2],
                 max_time_step=step, sheared_strain=LONG_STRAIN, max_sheared_steps=10**6,
-                settings=settings, seed=seed, shares=True), cases, seeds)
-            for (layers, theta, g), seed, row in zip(cases, seeds, rows):
+                settings=settings, seed=run[1], shares=True), runs)
+            for ((layers, theta, g), seed), row in zip(runs, rows):
                 results[section].append({"slope": theta, "gravity": g, "seed": seed, **row})
                 print(f"{section}: {layers} layers {theta:g} deg g {g:.3g} seed {seed}: "
                       f"{100 * row.get('sheared_error', math.nan):+.2f} % "
