@@ -4,7 +4,7 @@ A particle slot costs about BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbour
 all the Taichi fields of a simulation (state, neighbour lists and their hash table, solid terms,
 both pressure solvers, the viscosity solver, the step backup, the rheology; 1.7 kB with the
 default 64 neighbours; ``tests/test_parameters.py`` holds the estimate to the fields actually
-allocated). A scene whose particles cannot fit in the memory available now is refused with
+allocated), and CORRECTION_BYTES_PER_SLOT more with ``gradient_correction`` (its 3x3 L_i). A scene whose particles cannot fit in the memory available now is refused with
 the numbers and the finest particle size that would fit.
 """
 
@@ -17,11 +17,13 @@ from .errors import ParameterError
 BYTES_PER_SLOT = 644
 # a pair's slot in the build's rows, its neighbour index, kernel slope and viscous coupling
 BYTES_PER_NEIGHBOUR = 16
+CORRECTION_BYTES_PER_SLOT = 9 * 8  # the pressure gradients' correction L_i (dfsph.py), float64
 MAX_LIST_ENTRIES = 2**31 - 1  # the neighbour lists are one array, indexed by int32
 
 
-def slot_bytes(max_neighbours: int) -> int:
-    return BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbours
+def slot_bytes(max_neighbours: int, gradient_correction: bool = False) -> int:
+    return (BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbours
+            + (CORRECTION_BYTES_PER_SLOT if gradient_correction else 0))
 
 
 def available_memory() -> int:
@@ -36,14 +38,16 @@ def available_memory() -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
-def check(particles: float, particle_diameter: float, what: str, max_neighbours: int = 64) -> None:
+def check(particles: float, particle_diameter: float, what: str, max_neighbours: int = 64,
+          gradient_correction: bool = False) -> None:
     """Refuse ``particles`` (a count or an estimate) that would not fit in memory, or whose
     neighbour lists (``max_neighbours`` slots a particle, one array) an int32 cannot index."""
-    needed = particles * slot_bytes(max_neighbours)
+    slot = slot_bytes(max_neighbours, gradient_correction)
+    needed = particles * slot
     available = available_memory()
     if needed > available:
         _refuse(particles, particle_diameter, what, needed / available,
-                f", {needed / 2**30:.3g} GiB at {slot_bytes(max_neighbours)} bytes each, but "
+                f", {needed / 2**30:.3g} GiB at {slot} bytes each, but "
                 f"{available / 2**30:.3g} GiB of memory is available", "or a smaller scene")
     entries = particles * max_neighbours
     if entries > MAX_LIST_ENTRIES:

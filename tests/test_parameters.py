@@ -110,13 +110,19 @@ def test_the_memory_estimate_matches_the_fields_a_simulation_allocates():
 
     names = ("vent_x", "vent_y", "vent_radius", "vent_velocity", "slope_angle",
              "domain_half_width")
-    params = resolve(dict.fromkeys(names), {"particle_diameter": 0.1, "vent_radius": 0.3,
-                                            "rheology": "crystal", "end_time": 0.5})
-    simulation = Simulation(vent_scene("vent", params, planes=[tilted_plane(0.0)]))
-    slots = simulation.state.capacity
-    table = 2 * 4 * simulation.grid.table_capacity / slots  # the hash table's two int32 arrays
-    measured = sum(per_particle_bytes(simulation).values()) + table
-    assert capacity.slot_bytes(params.max_neighbours) == pytest.approx(measured, rel=0.15)
+    measured = {}
+    for corrected in (False, True):
+        params = resolve(dict.fromkeys(names), {
+            "particle_diameter": 0.1, "vent_radius": 0.3, "rheology": "crystal",
+            "end_time": 0.5, "gradient_correction": corrected})
+        simulation = Simulation(vent_scene("vent", params, planes=[tilted_plane(0.0)]))
+        slots = simulation.state.capacity
+        table = 2 * 4 * simulation.grid.table_capacity / slots  # the hash table's two int32s
+        measured[corrected] = sum(per_particle_bytes(simulation).values()) + table
+        estimate = capacity.slot_bytes(params.max_neighbours, corrected)
+        assert estimate == pytest.approx(measured[corrected], rel=0.15)
+    # the correction's fields are what the estimate adds for it, to the byte
+    assert measured[True] - measured[False] == capacity.CORRECTION_BYTES_PER_SLOT
 
 
 @pytest.mark.parametrize("arguments, message", [

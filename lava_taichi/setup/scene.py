@@ -76,7 +76,7 @@ class Scene:
             self.params.end_time) for vent in self.vents)
         capacity.check(len(self.positions) + emitted, self.params.particle_diameter,
                        f"scene {self.name!r} to t = {self.params.end_time:g} s",
-                       self.params.max_neighbours)
+                       self.params.max_neighbours, self.params.gradient_correction)
         for plane in self.planes:
             inside = plane.signed_distance(self.positions) < 0
             if inside.any():
