@@ -22,7 +22,10 @@
    m^2/s (12 layers at 2 and 10 degrees, at 10 degrees with a fifth of the load, 6 and 3 layers
    at 10 degrees) from six starts displaced at random, for the spread between trajectories and
    the pressure's share of the shear stress (``ensemble``), and the 12-layer ones again with
-   ``gradient_correction`` (``corrected``).
+   ``gradient_correction`` (``corrected``); and the 10 degree films of 12 layers, plain and
+   corrected, 6 and 3 layers, from three starts, read layer by layer: speed against Nusselt's
+   by height, and the shares of the shear stress that the pressure, the viscous pairs and the
+   floor carry (``near_wall``).
 3. The two-dimensional current down a slope: a long, low block (periodic across the slope)
    released at 5 and 20 degrees, d = 0.01 and 0.005 m; its front against the lubrication
    equation's (lava_taichi.analysis.lubrication, from the same initial block) and against
@@ -61,11 +64,12 @@ SHEARED_STRAIN = 12.0  # the strain u t / h to which a film is run for its shear
 MAX_SHEARED_STEPS = 10_000  # films that need more steps to reach it get no sheared reading
 SHEAR_SAMPLES = 24  # mean speeds read over a film's run
 SECTIONS = ("turned", "films", "sheared", "viscous", "long", "load", "tight", "ensemble",
-            "corrected", "currents", "dam_breaks", "inertia")
+            "corrected", "near_wall", "currents", "dam_breaks", "inertia")
 VISCOUS_STEPS = 60  # steps of the viscous films at the step of g dt^2 / d = SHEARED_FALL
 SHEARED_FALL = 0.03  # g dt^2 / d of the sheared films at nu = 0.1 m^2/s
 LONG_STRAIN = 48.0  # the strain to which the "long" section runs its films
 ENSEMBLE_SEEDS = 6  # trajectories of each film of the "ensemble" section
+NEAR_WALL_SEEDS = 3  # trajectories of each film of the "near_wall" section
 JITTER = 1e-4  # of d: the random start displacement that puts a film on another trajectory
 
 
@@ -124,7 +128,7 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
          sheared_strain: float = SHEARED_STRAIN, max_sheared_steps: int = MAX_SHEARED_STEPS,
          max_time_step: float | None = None, min_steps: int = 0,
          settings: dict | None = None, gravity: float = 9.81, seed: int | None = None,
-         shares: bool = False) -> dict:
+         shares: bool = False, profile: bool = False) -> dict:
     """A periodic film of ``layers`` lattice layers: mean speed against Nusselt's, after
     ``viscous_times`` h^2 / nu (or ``min_steps`` steps of ``max_time_step``, if longer) and,
     where it takes at most ``max_sheared_steps`` more steps, once sheared out of its start
@@ -133,7 +137,8 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
     tolerances); ``gravity`` is g (m/s^2), in the run and in Nusselt's speed; ``seed``: the
     start lattice displaced at random by JITTER d (another trajectory of the same film);
     ``shares``: each reading also carries the pressure's share of the shear stress
-    (``pressure_shares``)."""
+    (``pressure_shares``); ``profile``: and the film's speed and stress layer by layer
+    (``layer_profile``)."""
     import lava_taichi as lt
     from lava_taichi.analysis import lubrication
     from lava_taichi.discretization import bcc_cube_edge
@@ -178,7 +183,10 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
             series.append({"time": record.time, "strain": exact * record.time / thickness,
                            "error": error(),
                            **({"pressure_shares": pressure_shares(simulation, layers)}
-                              if shares else {})})
+                              if shares else {}),
+                           **({"layer_profile": layer_profile(simulation, layers, thickness,
+                                                              theta, nu, gravity)}
+                              if profile else {})})
 
     simulation.run(until=end, on_step=read)
     at_end = error()
@@ -190,28 +198,21 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
             "thickness_in_d": thickness / d, "nusselt": exact, "error": at_end,
             "max_time_step": max_time_step,
             "strain": exact * end / thickness, "series": series,
-            **(sheared_reading(series, viscous_time, shares) if sheared else {}),
+            **(sheared_reading(series, viscous_time, shares, profile) if sheared else {}),
             "steps": simulation.steps, "max_speed": max(r.max_speed for r in records),
             "unconverged": sum(r.unconverged for r in records),
             "wall_time": time.perf_counter() - started}
 
 
-def pressure_shares(simulation, layers: int) -> list[float]:
-    """The pressure's share of the shear stress across planes between a film's lattice layers
-    (the planes at 1 to layers - 2 layers above the floor): the sum of the x forces that the
-    particles below a plane exert on those above it by pressure (m^2 (P_i + P_j) grad W_ij,
-    dfsph.py, with its corrected gradient where the run corrects them), over the weight of
-    those above along the slope. In a continuum a pressure carries no shear stress, so the
-    viscous pairs and the floor's friction carry all of it."""
-    from lava_taichi.discretization import bcc_cube_edge, support_radius
+def film_pairs(simulation):
+    """Positions, pair offsets x_i - x_j (periodic), distances and kernel slopes
+    W'(|x_ij|) / |x_ij| of a film's particles, every pair within a support (NumPy, all pairs:
+    a film has a few hundred particles)."""
+    from lava_taichi.discretization import support_radius
     from lava_taichi.solver.sph_kernel import dw_np
 
-    state, p = simulation.state, simulation.params
-    n = state.n
-    x = state.x.to_numpy()[:n]
-    pressure = simulation.pressure_solver.pressure.to_numpy()[:n]
-    d, r = p.particle_diameter, support_radius(p.particle_diameter)
-    mass = p.density * d**3
+    x = simulation.state.x.to_numpy()[:simulation.state.n]
+    r = support_radius(simulation.params.particle_diameter)
     offset = x[:, None, :] - x[None, :, :]
     for axis, period in enumerate(simulation.scene.period):
         if period > 0:
@@ -220,28 +221,90 @@ def pressure_shares(simulation, layers: int) -> list[float]:
     near = (distance > 0) & (distance < r)
     slope = np.zeros_like(distance)
     slope[near] = dw_np(distance[near] / r) / (r**4 * distance[near])
-    gradient = slope[..., None] * offset
-    if p.gradient_correction:  # the pairs' gradients as the solves use them (dfsph.py)
-        L = simulation.pressure_solver.correction.to_numpy()[:n]
-        gradient = np.einsum("ijab,ijb->ija", 0.5 * (L[:, None] + L[None, :]), gradient)
-    force_x = -mass**2 * (pressure[:, None] + pressure[None, :]) * gradient[..., 0]
-    along_slope = mass * p.gravity * simulation.scene.gravity_direction[0]
+    return x, offset, slope
+
+
+def shares_across_planes(x: np.ndarray, pair_force_x: np.ndarray, along_slope: float,
+                         layers: int, d: float) -> list[float]:
+    """The x force that the particles below each plane between lattice layers (at 1 to
+    layers - 2 layers above the floor) exert on those above through ``pair_force_x`` (on i from
+    j), against the flow, over the weight of those above along the slope (``along_slope`` a
+    particle's)."""
+    from lava_taichi.discretization import bcc_cube_edge
+
     shares = []
     for plane in 0.5 * bcc_cube_edge(d) * np.arange(1, layers - 1):
         above = x[:, 2] > plane
         crossing = above[:, None] & ~above[None, :]
-        shares.append(float(-force_x[crossing].sum() / (along_slope * above.sum())))
+        shares.append(float(-pair_force_x[crossing].sum() / (along_slope * above.sum())))
     return shares
 
 
-def sheared_reading(series: list[dict], viscous_time: float, shares: bool = False) -> dict:
+def pressure_shares(simulation, layers: int) -> list[float]:
+    """The pressure's share of the shear stress across planes between a film's lattice layers
+    (``shares_across_planes``), its pair force m^2 (P_i + P_j) grad W_ij (dfsph.py, with its
+    corrected gradient where the run corrects them). In a continuum a pressure carries no shear
+    stress, so the viscous pairs and the floor's friction carry all of it."""
+    p = simulation.params
+    x, offset, slope = film_pairs(simulation)
+    pressure = simulation.pressure_solver.pressure.to_numpy()[:len(x)]
+    mass = p.density * p.particle_diameter**3
+    gradient = slope[..., None] * offset
+    if p.gradient_correction:  # the pairs' gradients as the solves use them (dfsph.py)
+        L = simulation.pressure_solver.correction.to_numpy()[:len(x)]
+        gradient = np.einsum("ijab,ijb->ija", 0.5 * (L[:, None] + L[None, :]), gradient)
+    force_x = -mass**2 * (pressure[:, None] + pressure[None, :]) * gradient[..., 0]
+    along_slope = mass * p.gravity * simulation.scene.gravity_direction[0]
+    return shares_across_planes(x, force_x, along_slope, layers, p.particle_diameter)
+
+
+def layer_profile(simulation, layers: int, thickness: float, theta: float, nu: float,
+                  gravity: float) -> dict:
+    """A film's speed and stress by height: in slabs one particle diameter deep from the floor,
+    the slab's mean height (in d), particles and mean of u_i / u(z_i), u Nusselt's profile
+    (lubrication.nusselt_profile) at the particle's height; across the planes of
+    ``pressure_shares``, the shares of the shear stress that the viscous pairs,
+    m c_ij (v_i - v_j) (viscosity.py), and the floor's friction on the particles above carry
+    (with the pressure's they sum to 1 in a steady film)."""
+    from lava_taichi.analysis import lubrication
+    from lava_taichi.discretization import bcc_cube_edge, support_radius
+
+    state, p = simulation.state, simulation.params
+    d, mass = p.particle_diameter, p.density * p.particle_diameter**3
+    x, _, slope = film_pairs(simulation)
+    n = len(x)
+    v, rho = state.v.to_numpy()[:n], state.rho.to_numpy()[:n]
+    coupling = 2 * mass * p.viscosity * slope / (rho[:, None] * rho[None, :])
+    viscous_x = mass * coupling * (v[:, None, 0] - v[None, :, 0])
+    solver = simulation.viscosity_solver
+    mu_b = solver.boundary_viscosity
+    wall = 2 * (2 * p.viscosity * mu_b / (p.viscosity + mu_b)) / (rho * support_radius(d)**2)
+    floor_x = mass * wall * np.einsum("ij,ij->i", solver.boundary.friction.to_numpy()[:n, 0], v)
+    along_slope = mass * p.gravity * simulation.scene.gravity_direction[0]
+    ratio = v[:, 0] / lubrication.nusselt_profile(x[:, 2], thickness, theta, nu, gravity)
+    slab = np.floor(x[:, 2] / d).astype(int)
+    slabs = range(int(math.ceil(thickness / d)))
+    return {"height": [float(x[slab == k, 2].mean() / d) if (slab == k).any() else math.nan
+                       for k in slabs],
+            "count": [int((slab == k).sum()) for k in slabs],
+            "speed_ratio": [float(ratio[slab == k].mean()) if (slab == k).any() else math.nan
+                            for k in slabs],
+            "viscous_shares": shares_across_planes(x, viscous_x, along_slope, layers, d),
+            "floor_shares": [float(-floor_x[x[:, 2] > plane].sum()
+                                   / (along_slope * (x[:, 2] > plane).sum()))
+                             for plane in 0.5 * bcc_cube_edge(d) * np.arange(1, layers - 1)]}
+
+
+def sheared_reading(series: list[dict], viscous_time: float, shares: bool = False,
+                    profile: bool = False) -> dict:
     """The film's error once its lattice has slid out of register: a film first runs at
     Nusselt's speed in the lattice it started in, then, over its first strains, its layers slide
     over one another and re-form, and its speed swings (docs/validation/slopes.md). The reading is
     the mean and range of the error over the second half of a run to SHEARED_STRAIN, and no
     earlier than two viscous times (the slowest viscous mode of the start, exp(-pi^2 t /
     (4 t_nu)), is then below 1 %); with ``shares``, the pressure's share of the shear stress at
-    each plane (``pressure_shares``), averaged over the same readings."""
+    each plane (``pressure_shares``), averaged over the same readings, and with ``profile`` the
+    ``layer_profile`` so averaged."""
     start = max(0.5 * series[-1]["time"], 2.0 * viscous_time)
     window = [row for row in series if row["time"] >= start]
     errors = [row["error"] for row in window]
@@ -251,7 +314,21 @@ def sheared_reading(series: list[dict], viscous_time: float, shares: bool = Fals
     if shares:
         reading["pressure_shares"] = np.mean([row["pressure_shares"] for row in window],
                                              axis=0).tolist()
+    if profile:
+        reading["layer_profile"] = {
+            key: mean_of_present([row["layer_profile"][key] for row in window]).tolist()
+            for key in window[0]["layer_profile"]}
     return reading
+
+
+def mean_of_present(rows: list) -> np.ndarray:
+    """The mean of equal-length rows, column by column, over the rows where a column is not NaN
+    (an empty slab of ``layer_profile``); NaN where it is NaN in every row."""
+    values = np.array(rows, dtype=float)
+    present = ~np.isnan(values)
+    return np.where(present.any(axis=0),
+                    np.where(present, values, 0.0).sum(axis=0) / np.maximum(present.sum(axis=0), 1),
+                    np.nan)
 
 
 def current(theta: float, d: float, nu: float = 0.1, depth: float = 0.03, length: float = 0.25,
@@ -530,22 +607,29 @@ def main() -> None:
     # films at nu = 0.1 at the sheared films' step, run to LONG_STRAIN from ENSEMBLE_SEEDS
     # starts displaced at random: the spread of a sheared reading between trajectories, and the
     # pressure's share of the shear stress ("ensemble"); the 12-layer ones at 2 and 10 deg again
-    # with the pressure's gradients corrected ("corrected")
-    ensembles = {"ensemble": ([(12, 2.0, 9.81), (12, 10.0, light), (12, 10.0, 9.81),
-                               (6, 10.0, 9.81), (3, 10.0, 9.81)], {}),
-                 "corrected": ([(12, 2.0, 9.81), (12, 10.0, 9.81)], {"gradient_correction": True})}
-    for section, (films, settings) in ensembles.items():
+    # with the pressure's gradients corrected ("corrected"); and the 10 deg films from
+    # NEAR_WALL_SEEDS starts, read layer by layer ("near_wall")
+    plain, corrected = {}, {"gradient_correction": True}
+    ensembles = {
+        "ensemble": ([(12, 2.0, 9.81, plain), (12, 10.0, light, plain), (12, 10.0, 9.81, plain),
+                      (6, 10.0, 9.81, plain), (3, 10.0, 9.81, plain)], ENSEMBLE_SEEDS),
+        "corrected": ([(12, 2.0, 9.81, corrected), (12, 10.0, 9.81, corrected)], ENSEMBLE_SEEDS),
+        "near_wall": ([(12, 10.0, 9.81, plain), (12, 10.0, 9.81, corrected),
+                       (6, 10.0, 9.81, plain), (3, 10.0, 9.81, plain)], NEAR_WALL_SEEDS)}
+    for section, (films, seeds) in ensembles.items():
         if section not in args.sections or args.quick:
             continue
-        runs = [(case, seed) for case in films for seed in range(ENSEMBLE_SEEDS)]
+        runs = [(case, seed) for case in films for seed in range(seeds)]
         with ThreadPoolExecutor(args.jobs) as pool:  # each run is a process of its own
             rows = pool.map(lambda run: in_own_process(
                 "film", layers=run[0][0], theta=run[0][1], nu=0.1, d=d, gravity=run[0][2],
                 max_time_step=step, sheared_strain=LONG_STRAIN, max_sheared_steps=10**6,
-                settings=settings, seed=run[1], shares=True), runs)
-            for ((layers, theta, g), seed), row in zip(runs, rows):
+                settings=run[0][3], seed=run[1], shares=True,
+                profile=section == "near_wall"), runs)
+            for ((layers, theta, g, _), seed), row in zip(runs, rows):
                 results[section].append({"slope": theta, "gravity": g, "seed": seed, **row})
-                print(f"{section}: {layers} layers {theta:g} deg g {g:.3g} seed {seed}: "
+                print(f"{section}: {layers} layers {theta:g} deg g {g:.3g} seed {seed} "
+                      f"{row.get('settings', '')}: "
                       f"{100 * row.get('sheared_error', math.nan):+.2f} % "
                       f"({row['wall_time']:.1f} s) {row.get('failed', '')}", flush=True)
     for theta in (5.0, 20.0) if "currents" in args.sections else ():
@@ -587,6 +671,56 @@ def main() -> None:
     earlier.write_text(json.dumps(results, indent=2))
     plot(results, out / "thin_flows.png")
     print_tables(results)
+
+
+def print_near_wall(rows: list[dict]) -> None:
+    """The ``near_wall`` films layer by layer: each slab's speed against Nusselt's at its
+    particles' heights, and the shares of the shear stress across the planes between lattice
+    layers, means over the runs of each film."""
+    def case(row):
+        return row["layers"], bool(row["settings"].get("gradient_correction"))
+
+    cases = sorted({case(r) for r in rows if "failed" not in r}, key=lambda c: (-c[0], c[1]))
+    runs = {c: [r for r in rows if "failed" not in r and case(r) == c] for c in cases}
+
+    def mean(c, key):
+        return mean_of_present([r["layer_profile"][key] for r in runs[c]])
+
+    names = [f"{layers} layers{', corrected' if on else ''}" for layers, on in cases]
+    print("\nThe 10 deg films at nu = 0.1 m^2/s by height (means over "
+          f"{NEAR_WALL_SEEDS} runs): mean error, then each slab one d deep: its particles' mean "
+          "height (d) and their mean speed over Nusselt's at their heights")
+    print("\n| slab | " + " | ".join(names) + " |")
+    print("|---|" + "---|" * len(cases))
+    print("| mean error | " + " | ".join(
+        f"{100 * np.mean([r['sheared_error'] for r in runs[c]]):+.2f} %" for c in cases) + " |")
+    for slab in range(max(len(mean(c, "height")) for c in cases)):
+        cells = []
+        for c in cases:
+            height, ratio = mean(c, "height"), mean(c, "speed_ratio")
+            present = slab < len(height) and not np.isnan(height[slab])
+            cells.append(f"{height[slab]:.2f} d: {ratio[slab]:.3f}" if present else "")
+        if any(cells):
+            print(f"| {slab} | " + " | ".join(cells) + " |")
+
+    def bulk_shear(c):  # the speed gained from slab 1 to the top slab, over Nusselt's gain
+        height, ratio = mean(c, "height"), mean(c, "speed_ratio")
+        top = np.flatnonzero(~np.isnan(height))[-1]
+        h = runs[c][0]["thickness_in_d"]
+        nusselt = h * height - 0.5 * height**2  # in units of g sin(theta) d^2 / nu
+        return ((ratio * nusselt)[top] - (ratio * nusselt)[1]) / (nusselt[top] - nusselt[1])
+
+    print("| shear from slab 1 to the top, against Nusselt's | " + " | ".join(
+        f"{bulk_shear(c):.3f}" if c[0] > 3 else "" for c in cases) + " |")
+    print("\nShares of the shear stress across the planes between lattice layers, from one "
+          "layer above the floor up (pressure / viscous pairs / the floor's friction on the "
+          "particles above; in a steady film they sum to 1)")
+    for c, name in zip(cases, names):
+        pressure = np.mean([r["pressure_shares"] for r in runs[c]], axis=0)
+        viscous, floor = mean(c, "viscous_shares"), mean(c, "floor_shares")
+        print(f"\n{name}: " + ", ".join(
+            f"{100 * p:.1f}/{100 * v:.1f}/{100 * f:.1f} (sum {100 * (p + v + f):.1f})"
+            for p, v, f in zip(pressure, viscous, floor)))
 
 
 def film_cell(row: dict) -> str:
@@ -684,6 +818,8 @@ def print_tables(results: dict) -> None:
                   f"| {100 * errors.mean():+.2f} % | {100 * standard_error:.2f} % "
                   f"| {' '.join(f'{100 * e:+.1f}' for e in errors)} | {100 * shares.mean():.1f} % "
                   f"| {100 * shares.max():.1f} % | {sum(r['wall_time'] for r in rows):.0f} |")
+    if results.get("near_wall"):
+        print_near_wall(results["near_wall"])
     if results.get("viscous"):
         print(f"\nThe stiffest films after at least {VISCOUS_STEPS} steps, at the step of "
               f"g dt^2 / d = {SHEARED_FALL:g} (a scene's) and at the film table's")
