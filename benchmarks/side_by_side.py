@@ -1,7 +1,7 @@
 """This checkout against an earlier commit, both stepping the same dam break in one process.
 
     python benchmarks/side_by_side.py --against COMMIT [--particle-diameter D | --particles N]
-                                      [--steps 8] [--output side_by_side]
+                                      [--set NAME=VALUE ...] [--steps 8] [--output side_by_side]
 
 The host this project runs on is shared, and its speed swings twofold within minutes, so two runs
 of different code an hour apart (or a minute apart) do not compare. Here both codes run in one
@@ -9,7 +9,7 @@ process and alternate step by step: the earlier commit's ``lava_taichi`` (and it
 scene), taken out with ``git archive`` and renamed ``lava_taichi_then``, steps its own simulation
 next to this checkout's, on one Taichi runtime. ``--particle-diameter`` sets the dam break's d;
 ``--particles`` a lava cylinder of aspect 1 holding about N particles (the scaling table's, in
-``performance.py``). After two warm-up steps each (compilation) it times ``--steps`` steps of
+``performance.py``); ``--set`` overrides a parameter of both. After two warm-up steps each (compilation) it times ``--steps`` steps of
 each and reports the medians, their ratio, whether the solvers took the same iterations at every
 step, and the largest difference of a particle's position at the end (in d; 0 when the change
 only reorders memory). Writes benchmarks/results/STEM.json and STEM.png (the step times).
@@ -33,6 +33,7 @@ import numpy as np
 from dam_break import RESULTS, ROOT, SCENE
 from performance import cylinder_diameter
 
+import lava_taichi as lt
 from lava_taichi.viz.figures import pyplot, save
 
 THEN = "lava_taichi_then"
@@ -52,13 +53,14 @@ def export(commit: str, into: Path) -> Path:
     return into / "scenes" / "dam_break.py"
 
 
-def simulation(package, scene: Path, particle_diameter: float):
+def simulation(package, scene: Path, particle_diameter: float, overrides: dict):
     script = package.load_script(scene)
-    params = package.resolve(script.PARAMETERS, {"particle_diameter": particle_diameter})
+    params = package.resolve(script.PARAMETERS,
+                             {**overrides, "particle_diameter": particle_diameter})
     return package.Simulation(script.build(params))
 
 
-def compare(commit: str, particle_diameter: float, steps: int) -> dict:
+def compare(commit: str, particle_diameter: float, steps: int, overrides: dict) -> dict:
     import lava_taichi as now
     from lava_taichi import backend
 
@@ -69,8 +71,8 @@ def compare(commit: str, particle_diameter: float, steps: int) -> dict:
         then_backend = __import__(f"{THEN}.backend", fromlist=["backend"])
         backend.ensure("cpu", "f64")
         then_backend._current = backend._current  # one runtime: the old code must not re-init
-        runs = {"then": simulation(then, then_scene, particle_diameter),
-                "now": simulation(now, SCENE, particle_diameter)}
+        runs = {"then": simulation(then, then_scene, particle_diameter, overrides),
+                "now": simulation(now, SCENE, particle_diameter, overrides)}
         for run in runs.values():
             run.step()
             run.step()
@@ -86,7 +88,7 @@ def compare(commit: str, particle_diameter: float, steps: int) -> dict:
                           r.density_iterations) for r in rs] for name, rs in records.items()}
     walls = {name: [r.wall_time for r in rs] for name, rs in records.items()}
     medians = {name: statistics.median(w) for name, w in walls.items()}
-    return {"against": commit, "particle_diameter": particle_diameter,
+    return {"against": commit, "particle_diameter": particle_diameter, "overrides": overrides,
             "particles": runs["now"].particle_count, "steps": steps,
             "step_times": walls, "median_step": medians,
             "ratio": medians["now"] / medians["then"],
@@ -116,11 +118,13 @@ def main() -> None:
     size = parser.add_mutually_exclusive_group()
     size.add_argument("--particle-diameter", type=float, default=0.05)
     size.add_argument("--particles", type=float, help="a cylinder of about N particles")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter of both codes' runs")
     parser.add_argument("--steps", type=int, default=8)
     parser.add_argument("--output", default="side_by_side", help="result file stem")
     args = parser.parse_args()
     d = cylinder_diameter(args.particles) if args.particles else args.particle_diameter
-    result = compare(args.against, d, args.steps)
+    result = compare(args.against, d, args.steps, lt.parameters.parse_assignments(args.set))
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{args.output}.json").write_text(json.dumps(result, indent=2))
     plot(result, RESULTS / f"{args.output}.png")
