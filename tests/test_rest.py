@@ -62,7 +62,8 @@ def test_a_runny_pool_does_not_circulate():
     # viscosity solve ran before any density iteration: a steady circulation, the mean particle
     # at 16.6 mm/s and the fastest of a step at 48.7 mm/s. The density solved on both sides of
     # the viscosity (simulation.py) left 4.1 and 13.4 mm/s with the contact distance at a quarter
-    # layer, 6.2 and 32.2 mm/s just inside half a layer (docs/design/boundary.md).
+    # layer, 6.2 and 32.2 mm/s just inside half a layer, 7.3 and 31.6 mm/s just beyond it
+    # (docs/design/boundary.md).
     scene = pool_scene(viscosity=1e3)
     simulation = Simulation(scene)
     simulation.run(1.5)

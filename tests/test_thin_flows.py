@@ -78,15 +78,16 @@ def test_a_scene_with_corrected_gradients_turned_with_its_gravity_flows_as_the_f
     assert np.abs(found - expected).max() < 1e-6 * d
 
 
-def film_speed(layers, theta, nu, viscous_times, samples, d=0.01, max_time_step=None):
+def film_speed(layers, theta, nu, viscous_times, samples, d=0.01, max_time_step=None,
+               settings=None):
     """Mean speeds of a periodic film over time, and Nusselt's (Delta t capped at a twentieth of
-    a viscous time unless ``max_time_step`` is given)."""
+    a viscous time unless ``max_time_step`` is given; ``settings`` overrides run parameters)."""
     edge = bcc_cube_edge(d)
     length, depth = 5 * edge, layers * 0.5 * edge
     end = viscous_times * depth**2 / nu
     step = end / (20 * viscous_times) if max_time_step is None else max_time_step
     params = lt.resolve({}, {"particle_diameter": d, "viscosity": nu * RHO, "density": RHO,
-                             "end_time": end, "max_time_step": step})
+                             "end_time": end, "max_time_step": step, **(settings or {})})
     s, c = math.sin(math.radians(theta)), math.cos(math.radians(theta))
     scene = Scene("film", params, sampling.box((0, 0, 0), (length, length, depth), d),
                   planes=[floor(0.0)], gravity_direction=(s, 0.0, -c), period=(length, length, 0))
@@ -105,12 +106,15 @@ def test_a_steady_film_moves_at_nusselts_mean_speed():
     assert speeds[-1] == pytest.approx(exact, rel=0.03)
 
 
-def test_a_film_twelve_particles_deep_moves_at_nusselts_speed_within_one_percent():
-    # measured -0.88 % (+0.07 % with the contact distance at a quarter layer); +2.47 % with the
-    # paper's 0.01 r^2 in the pair term's denominator, which took 3.7 % off the viscous response
-    # in the film's body
+def test_a_film_twelve_particles_deep_in_its_start_lattice_moves_at_nusselts_speed():
+    # Three viscous times carry the film 0.07 of its depth: its layers are still in register.
+    # Measured -1.51 % (-0.90 % with the contact distance at 0.45 layers, +0.07 % at a quarter
+    # layer: a lowest layer let sink slips and makes up what the lattice in register lacks);
+    # +2.47 % with the paper's 0.01 r^2 in the pair term's denominator, which took 3.7 % off
+    # the viscous response in the film's body. Sheared out of its lattice, the steady state,
+    # it is within 1 % (below)
     speeds, exact = film_speed(layers=12, theta=10.0, nu=0.1, viscous_times=3.0, samples=1)
-    assert speeds[-1] == pytest.approx(exact, rel=0.01)
+    assert speeds[-1] == pytest.approx(exact, rel=0.02)
 
 
 def test_a_sheared_film_keeps_its_viscosity_as_its_layers_slide():
@@ -134,6 +138,21 @@ def test_a_film_sheared_out_of_its_lattice_keeps_nusselts_speed():
     speeds, exact = film_speed(layers, theta, nu, viscous_times=12 / strain_per_viscous_time,
                                samples=8, max_time_step=math.sqrt(0.03 * d / 9.81))
     assert speeds[4:].mean() == pytest.approx(exact, rel=0.02)
+
+
+def test_a_corrected_film_twelve_layers_deep_sheared_out_of_its_lattice_keeps_nusselts_speed():
+    # Twelve layers at nu = 0.1 m^2/s and 10 degrees, the pressure's gradients corrected, run on
+    # to a mean strain of 24 at g dt^2 / d = 0.03 and read over strains 12-24. With the contact
+    # distance at 0.45 layers the lowest layer sank to 0.28 d and slipped there, 9 % ahead of
+    # Nusselt's speed at its height, and the film ran about 1.8 % fast (three runs to strain 48,
+    # benchmarks/thin_flows.py's near_wall section); held at 0.32 d, +0.4 %
+    layers, theta, nu, d = 12, 10.0, 0.1, 0.01
+    depth = layers * 0.5 * bcc_cube_edge(d)
+    strain_per_viscous_time = 9.81 * math.sin(math.radians(theta)) * depth**3 / (3 * nu**2)
+    speeds, exact = film_speed(layers, theta, nu, viscous_times=24 / strain_per_viscous_time,
+                               samples=8, max_time_step=math.sqrt(0.03 * d / 9.81),
+                               settings={"gradient_correction": True})
+    assert speeds[4:].mean() == pytest.approx(exact, rel=0.01)
 
 
 def current_fronts(d, nu, theta, end, length, depth, **overrides):

@@ -73,13 +73,14 @@ SPEED_BOUND_FACTOR = 2.0
 # A rejected step whose fastest particle gained speed at no more than this many g is a fall
 # or a slide: it is retried at the step its acceleration allows (Simulation._retry_dt).
 FALL_ACCELERATION = 2.0
-# No centre comes closer to a solid than this many lattice layers (boundary.py): just inside
-# half a layer, where a lattice's lowest layer rests. Sheared, the lowest layer sinks to whatever
-# the limit allows and slips there: with a quarter layer (0.16 d) a film three layers deep,
-# sheared out of its lattice, ran 6-16 % ahead of Nusselt's speed, here 0.5-7 %. At half a layer
-# exactly the limit holds a resting layer itself, and a viscous pool at rest stirred
-# (docs/design/boundary.md).
-CONTACT_LAYERS = 0.45
+# No centre comes closer to a solid than this many lattice layers (boundary.py): just beyond
+# half a layer, where a lattice's lowest layer rests, so that layer can move no further in.
+# Sheared, the lowest layer sinks to whatever the limit allows and slips there: with a quarter
+# layer (0.16 d) a film three layers deep, sheared out of its lattice, ran 6-16 % ahead of
+# Nusselt's speed; at 0.45 layers (0.28 d) the lowest layer of a 12-layer film ran 9 % ahead of
+# Nusselt's speed at its height, here 4 %. At half a layer exactly the limit holds a resting
+# layer itself, and a viscous pool at rest stirred (docs/design/boundary.md).
+CONTACT_LAYERS = 0.55
 # Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
 # on the dam-break columns measured (d = 0.05-0.1 m); the resting pool in a box needs more than
 # eight with the contact distance just inside half a layer; the rest is a margin.
