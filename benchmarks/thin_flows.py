@@ -205,9 +205,9 @@ def film(layers: int, theta: float, nu: float, d: float = 0.01, viscous_times: f
 
 
 def film_pairs(simulation):
-    """Positions, pair offsets x_i - x_j (periodic), distances and kernel slopes
-    W'(|x_ij|) / |x_ij| of a film's particles, every pair within a support (NumPy, all pairs:
-    a film has a few hundred particles)."""
+    """Positions, pair offsets x_i - x_j (periodic) and kernel slopes W'(|x_ij|) / |x_ij| (zero
+    beyond a support) of a film's particles (NumPy, all pairs: a film has a few hundred
+    particles)."""
     from lava_taichi.discretization import support_radius
     from lava_taichi.solver.sph_kernel import dw_np
 
