@@ -9,10 +9,11 @@ process and alternate step by step: the earlier commit's ``lava_taichi`` (and it
 scene), taken out with ``git archive`` and renamed ``lava_taichi_then``, steps its own simulation
 next to this checkout's, on one Taichi runtime. ``--particle-diameter`` sets the dam break's d;
 ``--particles`` a lava cylinder of aspect 1 holding about N particles (the scaling table's, in
-``performance.py``); ``--set`` overrides a parameter of both. After two warm-up steps each (compilation) it times ``--steps`` steps of
-each and reports the medians, their ratio, whether the solvers took the same iterations at every
-step, and the largest difference of a particle's position at the end (in d; 0 when the change
-only reorders memory). Writes benchmarks/results/STEM.json and STEM.png (the step times).
+``performance.py``); ``--set`` overrides a parameter of both. After two warm-up steps each
+(compilation) it times ``--steps`` steps of each and reports the medians, their ratio, whether
+the solvers took the same iterations at every step, and the largest difference of a particle's
+position at the end (in d; 0 when the change only reorders memory). Writes
+benchmarks/results/STEM.json and STEM.png (the step times).
 """
 
 from __future__ import annotations

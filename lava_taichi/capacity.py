@@ -4,8 +4,9 @@ A particle slot costs about BYTES_PER_SLOT + BYTES_PER_NEIGHBOUR * max_neighbour
 all the Taichi fields of a simulation (state, neighbour lists and their hash table, solid terms,
 both pressure solvers, the viscosity solver, the step backup, the rheology; 1.7 kB with the
 default 64 neighbours; ``tests/test_parameters.py`` holds the estimate to the fields actually
-allocated), and CORRECTION_BYTES_PER_SLOT more with ``gradient_correction`` (its 3x3 L_i). A scene whose particles cannot fit in the memory available now is refused with
-the numbers and the finest particle size that would fit.
+allocated), and CORRECTION_BYTES_PER_SLOT more with ``gradient_correction`` (its 3x3 L_i). A
+scene whose particles cannot fit in the memory available now is refused with the numbers and
+the finest particle size that would fit.
 """
 
 from __future__ import annotations

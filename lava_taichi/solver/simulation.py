@@ -83,7 +83,7 @@ FALL_ACCELERATION = 2.0
 CONTACT_LAYERS = 0.55
 # Passes of the initial settling (``Simulation._settle``): two to four met the density tolerance
 # on the dam-break columns measured (d = 0.05-0.1 m); the resting pool in a box needs more than
-# eight with the contact distance just inside half a layer; the rest is a margin.
+# eight with the contact distance at 0.45 layers; the rest is a margin.
 SETTLE_PASSES = 16
 # The density solve before the viscosity solve only has to take the weight off the viscosity
 # solve (the solve after it meets density_tolerance): it stops at a mean density error of
