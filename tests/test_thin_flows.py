@@ -126,17 +126,23 @@ def test_a_sheared_film_keeps_its_viscosity_as_its_layers_slide():
     assert np.all(np.abs(speeds[1:] / exact - 1) < 0.10)
 
 
+def sheared_film_speed(layers, strain, settings=None, theta=10.0, nu=0.1, d=0.01):
+    """``film_speed`` at eight times up to a mean strain u t / h of ``strain`` (Nusselt's u),
+    at the sheared films' step g dt^2 / d = 0.03."""
+    depth = layers * 0.5 * bcc_cube_edge(d)
+    strain_per_viscous_time = 9.81 * math.sin(math.radians(theta)) * depth**3 / (3 * nu**2)
+    return film_speed(layers, theta, nu, viscous_times=strain / strain_per_viscous_time,
+                      samples=8, d=d, max_time_step=math.sqrt(0.03 * d / 9.81),
+                      settings=settings)
+
+
 def test_a_film_sheared_out_of_its_lattice_keeps_nusselts_speed():
     # Six layers at nu = 0.1 m^2/s and 10 degrees, run on to a mean strain u t / h of 12 (three
     # viscous times carry it 0.009: the film above is still in its start lattice), at
     # g dt^2 / d = 0.03. Over strains 6-12 measured +0.5 % here (+0.1 %, range -0.8..+0.8 %, in
     # benchmarks/thin_flows.py); with the contact distance at a quarter layer the lowest layer
     # sank to 0.16 d and slipped there: the film ran 3-11 % fast, +3.5 % here
-    layers, theta, nu, d = 6, 10.0, 0.1, 0.01
-    depth = layers * 0.5 * bcc_cube_edge(d)
-    strain_per_viscous_time = 9.81 * math.sin(math.radians(theta)) * depth**3 / (3 * nu**2)
-    speeds, exact = film_speed(layers, theta, nu, viscous_times=12 / strain_per_viscous_time,
-                               samples=8, max_time_step=math.sqrt(0.03 * d / 9.81))
+    speeds, exact = sheared_film_speed(layers=6, strain=12)
     assert speeds[4:].mean() == pytest.approx(exact, rel=0.02)
 
 
@@ -146,12 +152,8 @@ def test_a_corrected_film_twelve_layers_deep_sheared_out_of_its_lattice_keeps_nu
     # distance at 0.45 layers the lowest layer sank to 0.28 d and slipped there, 9 % ahead of
     # Nusselt's speed at its height, and the film ran about 1.8 % fast (three runs to strain 48,
     # benchmarks/thin_flows.py's near_wall section); held at 0.32 d, +0.4 %
-    layers, theta, nu, d = 12, 10.0, 0.1, 0.01
-    depth = layers * 0.5 * bcc_cube_edge(d)
-    strain_per_viscous_time = 9.81 * math.sin(math.radians(theta)) * depth**3 / (3 * nu**2)
-    speeds, exact = film_speed(layers, theta, nu, viscous_times=24 / strain_per_viscous_time,
-                               samples=8, max_time_step=math.sqrt(0.03 * d / 9.81),
-                               settings={"gradient_correction": True})
+    speeds, exact = sheared_film_speed(layers=12, strain=24,
+                                       settings={"gradient_correction": True})
     assert speeds[4:].mean() == pytest.approx(exact, rel=0.01)
 
 
