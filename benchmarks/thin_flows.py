@@ -224,16 +224,21 @@ def film_pairs(simulation):
     return x, offset, slope
 
 
-def shares_across_planes(x: np.ndarray, pair_force_x: np.ndarray, along_slope: float,
-                         layers: int, d: float) -> list[float]:
-    """The x force that the particles below each plane between lattice layers (at 1 to
-    layers - 2 layers above the floor) exert on those above through ``pair_force_x`` (on i from
-    j), against the flow, over the weight of those above along the slope (``along_slope`` a
-    particle's)."""
+def layer_planes(layers: int, d: float) -> np.ndarray:
+    """Heights (m) of the planes between a film's lattice layers, 1 to layers - 2 layers above
+    the floor."""
     from lava_taichi.discretization import bcc_cube_edge
 
+    return 0.5 * bcc_cube_edge(d) * np.arange(1, layers - 1)
+
+
+def shares_across_planes(x: np.ndarray, pair_force_x: np.ndarray, along_slope: float,
+                         layers: int, d: float) -> list[float]:
+    """The x force that the particles below each of the ``layer_planes`` exert on those above
+    through ``pair_force_x`` (on i from j), against the flow, over the weight of those above
+    along the slope (``along_slope`` a particle's)."""
     shares = []
-    for plane in 0.5 * bcc_cube_edge(d) * np.arange(1, layers - 1):
+    for plane in layer_planes(layers, d):
         above = x[:, 2] > plane
         crossing = above[:, None] & ~above[None, :]
         shares.append(float(-pair_force_x[crossing].sum() / (along_slope * above.sum())))
@@ -267,7 +272,7 @@ def layer_profile(simulation, layers: int, thickness: float, theta: float, nu: f
     m c_ij (v_i - v_j) (viscosity.py), and the floor's friction on the particles above carry
     (with the pressure's they sum to 1 in a steady film)."""
     from lava_taichi.analysis import lubrication
-    from lava_taichi.discretization import bcc_cube_edge, support_radius
+    from lava_taichi.discretization import support_radius
 
     state, p = simulation.state, simulation.params
     d, mass = p.particle_diameter, p.density * p.particle_diameter**3
@@ -292,7 +297,7 @@ def layer_profile(simulation, layers: int, thickness: float, theta: float, nu: f
             "viscous_shares": shares_across_planes(x, viscous_x, along_slope, layers, d),
             "floor_shares": [float(-floor_x[x[:, 2] > plane].sum()
                                    / (along_slope * (x[:, 2] > plane).sum()))
-                             for plane in 0.5 * bcc_cube_edge(d) * np.arange(1, layers - 1)]}
+                             for plane in layer_planes(layers, d)]}
 
 
 def sheared_reading(series: list[dict], viscous_time: float, shares: bool = False,
